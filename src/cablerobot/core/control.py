@@ -1,0 +1,73 @@
+"""Optimal feedback-linearization regulation, Eq. (3)–(6).
+
+The feedback-linearization law turns a wanted pose acceleration ``v`` into cable tensions
+and motor torques using the controller's own model ``m̂`` (a model tuple, see
+:mod:`cablerobot.core.dynamics`), so that with a perfect model the closed loop is ``Ẍ = v``.
+The regulator gives ``v = Ẍ_d + u*`` with ``Ẍ_d = 0`` and ``u* = −K e_r`` (Eq. (5)).
+"""
+
+import numpy as np
+from numba import njit
+
+from .dynamics import generalized_force
+from .kinematics import cable_state
+from .linalg import solve
+
+
+@njit(cache=True)
+def regulator_input(X, Xd, X_goal, K):
+    """Optimal input of the linearised error system, ``u* = −K e_r`` (Eq. (5)).
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+        Pose and pose rate.
+    X_goal : ndarray, shape (6,)
+        Set point (desired velocity zero).
+    K : ndarray, shape (6, 12)
+        Gain ``R⁻¹ Bᵀ S`` from the Riccati equation, or ``[K_p, K_d]`` of a PD law.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        ``u* = −K [X − X_goal; Ẋ]`` [m/s², rad/s²].
+    """
+    e = np.empty(12)
+    for k in range(6):
+        e[k] = X[k] - X_goal[k]
+        e[6 + k] = Xd[k]
+    return -(K @ e)
+
+
+@njit(cache=True)
+def feedback_linearization(X, Xd, v, model_hat):
+    """Cable tensions and motor torques that realise ``Ẍ = v`` in the model, Eq. (6).
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+        Measured pose and pose rate.
+    v : ndarray, shape (6,)
+        Wanted pose acceleration ``Ẍ_d + u*``.
+    model_hat : tuple
+        The controller's model (its mass may differ from the plant's).
+
+    Returns
+    -------
+    T : ndarray, shape (6,)
+        Commanded tensions ``T = −S_J⁻ᵀ(D̂ v + Ĉ + ĝ̂)`` [N] (the printed minus sign of Eq. (2)
+        is restored; see the notes).
+    tau : ndarray, shape (6,)
+        Motor torques ``τ = r T + Ĵ β̈ + Ĉ_v β̇`` with ``β̈ = −(S_J v + Ṡ_J Ẋ)/r``,
+        ``β̇ = −S_J Ẋ / r`` [N·m].
+    ok : bool
+        False if ``S_J`` is singular at ``X``.
+    """
+    r, J, Cv = model_hat[5], model_hat[6], model_hat[7]
+    _, S, bias = cable_state(X, Xd, model_hat[0], model_hat[1])
+    w = generalized_force(X, Xd, v, model_hat)
+    T, ok = solve(S.T.copy(), -w)
+    qd = S @ Xd
+    qdd = S @ v + bias
+    tau = r * T - J * qdd / r - Cv * qd / r
+    return T, tau, ok

@@ -1,0 +1,117 @@
+"""Rigid-body dynamics of the end-effector, Eq. (1): ``D Ẍ + C + ĝ = −S_Jᵀ T``.
+
+The model is passed as a tuple so that compiled functions take one argument for it::
+
+    model = (anchors, attachments, mass, inertia, gravity, drum_radius, drum_inertia, viscous)
+
+with shapes (n, 3), (n, 3), float, (3, 3), (3,), (n,), (n,), (n,) and SI units. ``mass``
+already includes any payload (a point mass at the end-effector's centre, so the inertia about
+the centre is unchanged). ``inertia`` is the body-frame inertia about the centre.
+"""
+
+import numpy as np
+from numba import njit
+
+from .kinematics import cable_state
+from .linalg import solve
+from .rotation import euler_rate_matrix, euler_rate_matrix_dot
+
+
+@njit(cache=True)
+def mass_matrix(X, mass, inertia):
+    """Inertia matrix ``D = blockdiag(m I₃, Pᵀ I P)`` of Eq. (1), shape (6, 6)."""
+    P = euler_rate_matrix(X[3:6])
+    D = np.zeros((6, 6))
+    for k in range(3):
+        D[k, k] = mass
+    D[3:6, 3:6] = P.T @ inertia @ P
+    return D
+
+
+@njit(cache=True)
+def coriolis(X, Xd, inertia):
+    """Velocity-product vector ``C = [0₃; Pᵀ(I Ṗ ȯ + (P ȯ) × I (P ȯ))]`` of Eq. (1).
+
+    This is Euler's equation ``I ω̇ + ω × I ω`` with ``ω̇ = P ö + Ṗ ȯ``, mapped to the Euler
+    rates by ``Pᵀ`` (the OCR of the paper lost a ``P`` in the last factor; see the notes).
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        [N, N·m].
+    """
+    o = X[3:6]
+    od = Xd[3:6]
+    P = euler_rate_matrix(o)
+    Pd = euler_rate_matrix_dot(o, od)
+    w = P @ od
+    Iw = inertia @ w
+    gyro = inertia @ (Pd @ od) + np.cross(w, Iw)
+    C = np.zeros(6)
+    C[3:6] = P.T @ gyro
+    return C
+
+
+@njit(cache=True)
+def gravity_vector(mass, gravity):
+    """Generalised gravity term ``ĝ = [−m g; 0₃]`` of Eq. (1), shape (6,) [N].
+
+    With the paper's z-down frame ``g = [0, 0, 9.81]`` this is ``[0, 0, −m g, 0, 0, 0]``.
+    """
+    gh = np.zeros(6)
+    for k in range(3):
+        gh[k] = -mass * gravity[k]
+    return gh
+
+
+@njit(cache=True)
+def forward_dynamics(X, Xd, T, model):
+    """Pose acceleration from cable tensions, Eq. (1) solved for ``Ẍ``.
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+        Pose and pose rate.
+    T : ndarray, shape (n,)
+        Cable tensions [N], positive when pulling.
+    model : tuple
+        See the module docstring.
+
+    Returns
+    -------
+    Xdd : ndarray, shape (6,)
+        ``Ẍ = D⁻¹(−S_Jᵀ T − C − ĝ)``.
+    ok : bool
+        False if ``D`` is singular (Euler-angle singularity θ = ±π/2) or a cable has zero length.
+    """
+    anchors, attachments, mass, inertia, gravity = model[0], model[1], model[2], model[3], model[4]
+    _, S, _ = cable_state(X, Xd, anchors, attachments)
+    rhs = -(S.T @ T) - coriolis(X, Xd, inertia) - gravity_vector(mass, gravity)
+    return solve(mass_matrix(X, mass, inertia), rhs)
+
+
+@njit(cache=True)
+def generalized_force(X, Xd, Xdd, model):
+    """Generalised force the cables must supply, ``w = D Ẍ + C + ĝ``, so that ``S_Jᵀ T = −w``."""
+    mass, inertia, gravity = model[2], model[3], model[4]
+    return (
+        mass_matrix(X, mass, inertia) @ Xdd
+        + coriolis(X, Xd, inertia)
+        + gravity_vector(mass, gravity)
+    )
+
+
+@njit(cache=True)
+def inverse_dynamics_square(X, Xd, Xdd, model):
+    """Cable tensions for a wanted acceleration, square case (n = 6), Eq. (2).
+
+    Returns
+    -------
+    T : ndarray, shape (6,)
+        ``T = −S_J⁻ᵀ (D Ẍ + C + ĝ)`` [N]; negative entries mean the motion needs a cable to push.
+    ok : bool
+        False if ``S_J`` is singular at ``X``.
+    """
+    _, S, _ = cable_state(X, Xd, model[0], model[1])
+    w = generalized_force(X, Xd, Xdd, model)
+    return solve(S.T.copy(), -w)

@@ -1,0 +1,185 @@
+"""Fixed-step RK4 closed loop, Eq. (7): the controller of Eq. (6) on the true plant.
+
+Two plants are available (``plant_kind``):
+
+``PLANT_TENSION`` (the paper's Eq. (7))
+    The motors' inner loop delivers the commanded cable tensions; the end-effector obeys
+    ``D Ẍ + C + ĝ = −S_Jᵀ T``. The motor torque logged is the one Eq. (2) needs for that
+    tension and the drum motion that actually results, ``τ = r T + J β̈ + C_v β̇``.
+``PLANT_MOTOR``
+    The controller's torques drive drums with inertia and friction on inextensible cables
+    (:mod:`cablerobot.core.plant`); the tension is whatever the motion implies.
+
+The command (tensions or torques) is computed from the sampled state and held (zero-order
+hold) over ``ctrl_every`` integration steps; the plant is integrated with the classical
+fourth-order Runge–Kutta scheme at step ``dt``.
+"""
+
+import numpy as np
+from numba import njit
+
+from .control import feedback_linearization, regulator_input
+from .dynamics import forward_dynamics
+from .kinematics import cable_state
+from .plant import plant_acceleration
+
+PLANT_TENSION = 0
+PLANT_MOTOR = 1
+
+#: status codes returned by :func:`run_closed_loop`
+STATUS_OK = 0
+STATUS_NONFINITE = 1
+STATUS_CONTROLLER_SINGULAR = 2
+STATUS_PLANT_SINGULAR = 3
+STATUS_SLACK_STOP = 4
+
+
+@njit(cache=True)
+def plant_response(X, Xd, command, model, plant_kind):
+    """Acceleration and cable tensions of the chosen plant under a held command.
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+    command : ndarray, shape (n,)
+        Tensions [N] (``PLANT_TENSION``) or motor torques [N·m] (``PLANT_MOTOR``).
+    model : tuple
+        The true model.
+    plant_kind : int
+
+    Returns
+    -------
+    Xdd : ndarray, shape (6,)
+    T : ndarray, shape (n,)
+        Cable tensions [N].
+    ok : bool
+    """
+    if plant_kind == PLANT_TENSION:
+        Xdd, ok = forward_dynamics(X, Xd, command, model)
+        return Xdd, command.copy(), ok
+    return plant_acceleration(X, Xd, command, model)
+
+
+@njit(cache=True)
+def _rk4_step(X, Xd, cmd, dt, model, kind):
+    """One RK4 step of ``(X, Ẋ)`` under a held command; returns ``X, Ẋ, ok``."""
+    a1, _, ok1 = plant_response(X, Xd, cmd, model, kind)
+    X2 = X + 0.5 * dt * Xd
+    V2 = Xd + 0.5 * dt * a1
+    a2, _, ok2 = plant_response(X2, V2, cmd, model, kind)
+    X3 = X + 0.5 * dt * V2
+    V3 = Xd + 0.5 * dt * a2
+    a3, _, ok3 = plant_response(X3, V3, cmd, model, kind)
+    X4 = X + dt * V3
+    V4 = Xd + dt * a3
+    a4, _, ok4 = plant_response(X4, V4, cmd, model, kind)
+    Xn = X + dt / 6.0 * (Xd + 2.0 * V2 + 2.0 * V3 + V4)
+    Vn = Xd + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    return Xn, Vn, ok1 and ok2 and ok3 and ok4
+
+
+@njit(cache=True)
+def _all_finite(x):
+    for k in range(x.shape[0]):
+        if not np.isfinite(x[k]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def run_closed_loop(
+    X0, Xd0, n_steps, dt, ctrl_every, plant, model_hat, plant_kind, X_goal, K, stop_on_slack
+):
+    """Simulate the regulated robot from ``(X0, Ẋ0)`` for ``n_steps`` steps of ``dt``.
+
+    Parameters
+    ----------
+    X0, Xd0 : ndarray, shape (6,)
+        Initial pose and pose rate.
+    n_steps : int
+        Number of integration steps.
+    dt : float
+        Integration step [s].
+    ctrl_every : int
+        Controller period in integration steps (1: a new command every step).
+    plant, model_hat : tuple
+        True model and controller model (see :mod:`cablerobot.core.dynamics`).
+    plant_kind : int
+        ``PLANT_TENSION`` or ``PLANT_MOTOR``.
+    X_goal : ndarray, shape (6,)
+        Set point.
+    K : ndarray, shape (6, 12)
+        Regulator gain.
+    stop_on_slack : bool
+        Stop at the first sample where the plant's cable tension is negative.
+
+    Returns
+    -------
+    status : int
+        One of the ``STATUS_*`` codes.
+    k_end : int
+        Index of the last valid sample (logs hold samples ``0 … k_end``).
+    logs : tuple of ndarray
+        ``(X, Xd, Xdd, q, T, T_cmd, tau, omega)``, each with ``n_steps + 1`` rows; rows past
+        ``k_end`` are unset.
+    """
+    n = plant[0].shape[0]
+    m = n_steps + 1
+    LX = np.empty((m, 6))
+    LV = np.empty((m, 6))
+    LA = np.empty((m, 6))
+    Lq = np.empty((m, n))
+    LT = np.empty((m, n))
+    LTc = np.empty((m, n))
+    Ltau = np.empty((m, n))
+    Lw = np.empty((m, n))
+    r = plant[5]
+    X = X0.copy()
+    Xd = Xd0.copy()
+    tau = np.zeros(n)
+    Tc = np.zeros(n)
+    status = STATUS_OK
+    k = 0
+    while True:
+        if k % ctrl_every == 0:
+            u = regulator_input(X, Xd, X_goal, K)
+            Tc, tau, okc = feedback_linearization(X, Xd, u, model_hat)
+            if not okc:
+                status = STATUS_CONTROLLER_SINGULAR
+        if status == STATUS_OK and not (_all_finite(tau) and _all_finite(Tc)):
+            status = STATUS_NONFINITE
+        cmd = Tc if plant_kind == PLANT_TENSION else tau
+        q, S, bias = cable_state(X, Xd, plant[0], plant[1])
+        a, T, okp = plant_response(X, Xd, cmd, plant, plant_kind)
+        if status == STATUS_OK and not (okp and _all_finite(a)):
+            status = STATUS_PLANT_SINGULAR
+        if status != STATUS_OK:
+            # nothing computed at this sample is trustworthy: the logs end one row earlier
+            k -= 1
+            break
+        LX[k] = X
+        LV[k] = Xd
+        LA[k] = a
+        Lq[k] = q
+        LT[k] = T
+        LTc[k] = Tc
+        omega = -(S @ Xd) / r
+        if plant_kind == PLANT_TENSION:
+            # Eq. (2) with the drum motion that the tensions actually produce
+            Ltau[k] = r * T - plant[6] * (S @ a + bias) / r + plant[7] * omega
+        else:
+            Ltau[k] = tau
+        Lw[k] = omega
+        if stop_on_slack and T.min() < 0.0:
+            status = STATUS_SLACK_STOP
+            break
+        if k == n_steps:
+            break
+        X, Xd, ok = _rk4_step(X, Xd, cmd, dt, plant, plant_kind)
+        k += 1
+        if not (ok and _all_finite(X) and _all_finite(Xd)):
+            # the failed state is not logged: the last row is the last finite state
+            k -= 1
+            status = STATUS_NONFINITE if ok else STATUS_PLANT_SINGULAR
+            break
+    return status, k, (LX, LV, LA, Lq, LT, LTc, Ltau, Lw)

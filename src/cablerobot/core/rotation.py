@@ -1,0 +1,100 @@
+"""Rotation matrix and Euler-rate map for the pose convention of the paper.
+
+Pose ``X = [x, y, z, ψ, θ, φ]`` with ``R = Rz(φ) · Ry(θ) · Rx(ψ)`` (ψ roll about x,
+θ pitch about y, φ yaw about z). The body-frame angular velocity is ``ω_b = P(ψ, θ) · ȯ``
+with ``ȯ = [ψ̇, θ̇, φ̇]``; ``P`` is the matrix printed under Eq. (1) of the paper.
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def rotation_matrix(o):
+    """Rotation body → world, ``R = Rz(φ) Ry(θ) Rx(ψ)``.
+
+    Parameters
+    ----------
+    o : ndarray, shape (3,)
+        Euler angles ``[ψ, θ, φ]`` [rad].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Rotation matrix taking body-frame vectors to the world frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> R = rotation_matrix(np.array([0.0, 0.0, np.pi / 2]))
+    >>> np.round(R @ np.array([1.0, 0.0, 0.0]), 12).tolist()
+    [0.0, 1.0, 0.0]
+    """
+    cps, sps = np.cos(o[0]), np.sin(o[0])
+    cth, sth = np.cos(o[1]), np.sin(o[1])
+    cph, sph = np.cos(o[2]), np.sin(o[2])
+    R = np.empty((3, 3))
+    R[0, 0] = cph * cth
+    R[0, 1] = cph * sth * sps - sph * cps
+    R[0, 2] = cph * sth * cps + sph * sps
+    R[1, 0] = sph * cth
+    R[1, 1] = sph * sth * sps + cph * cps
+    R[1, 2] = sph * sth * cps - cph * sps
+    R[2, 0] = -sth
+    R[2, 1] = cth * sps
+    R[2, 2] = cth * cps
+    return R
+
+
+@njit(cache=True)
+def euler_rate_matrix(o):
+    """Map ``P`` from Euler rates to body angular velocity, ``ω_b = P ȯ`` (Eq. (1)).
+
+    Parameters
+    ----------
+    o : ndarray, shape (3,)
+        Euler angles ``[ψ, θ, φ]`` [rad]; only ψ and θ enter.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``P = [[1, 0, -sθ], [0, cψ, sψ cθ], [0, -sψ, cψ cθ]]``; singular at θ = ±π/2.
+    """
+    cps, sps = np.cos(o[0]), np.sin(o[0])
+    cth, sth = np.cos(o[1]), np.sin(o[1])
+    P = np.zeros((3, 3))
+    P[0, 0] = 1.0
+    P[0, 2] = -sth
+    P[1, 1] = cps
+    P[1, 2] = sps * cth
+    P[2, 1] = -sps
+    P[2, 2] = cps * cth
+    return P
+
+
+@njit(cache=True)
+def euler_rate_matrix_dot(o, od):
+    """Time derivative ``Ṗ`` of :func:`euler_rate_matrix`.
+
+    Parameters
+    ----------
+    o : ndarray, shape (3,)
+        Euler angles ``[ψ, θ, φ]`` [rad].
+    od : ndarray, shape (3,)
+        Euler rates ``[ψ̇, θ̇, φ̇]`` [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``dP/dt`` [1/s].
+    """
+    cps, sps = np.cos(o[0]), np.sin(o[0])
+    cth, sth = np.cos(o[1]), np.sin(o[1])
+    dps, dth = od[0], od[1]
+    Pd = np.zeros((3, 3))
+    Pd[0, 2] = -cth * dth
+    Pd[1, 1] = -sps * dps
+    Pd[1, 2] = cps * cth * dps - sps * sth * dth
+    Pd[2, 1] = -cps * dps
+    Pd[2, 2] = -sps * cth * dps - cps * sth * dth
+    return Pd

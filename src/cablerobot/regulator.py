@@ -1,0 +1,138 @@
+"""Regulator settings and gains: LQR from the Riccati equation (Eq. (4)–(5)) and plain PD.
+
+Feedback linearization (Eq. (3)) leaves the error dynamics ``ë = u`` per DOF, i.e.
+``ė_r = A e_r + B u`` with ``A = [[0, I₆], [0, 0]]``, ``B = [0; I₆]`` and
+``e_r = [X − X_f; Ẋ]``. With ``Q = blockdiag(Q_pos, Q_vel)`` and diagonal ``R`` the
+optimal input is ``u* = −R⁻¹ Bᵀ S e_r`` where ``S`` solves the continuous algebraic Riccati
+equation. There is no integral term (``K_i = 0``; see the notes on Eq. (3)–(4)).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .errors import ControllerError
+from .validation import as_array
+
+DOF_NAMES = ("x", "y", "z", "psi", "theta", "phi")
+
+
+def lqr_gain(A, B, Q, R):
+    """Continuous-time LQR gain ``K = R⁻¹ Bᵀ S`` with ``AᵀS + SA − SBR⁻¹BᵀS + Q = 0``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (s, s)
+    B : ndarray, shape (s, m)
+    Q : ndarray, shape (s, s)
+        Symmetric positive semi-definite state weight.
+    R : ndarray, shape (m, m)
+        Symmetric positive definite input weight.
+
+    Returns
+    -------
+    ndarray, shape (m, s)
+
+    Raises
+    ------
+    ControllerError
+        If the Riccati equation has no stabilising solution.
+    """
+    try:
+        S = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise ControllerError(
+            f"LQR: the Riccati equation has no stabilising solution ({exc})"
+        ) from exc
+    return np.linalg.solve(R, B.T @ S)
+
+
+def error_system():
+    """``(A, B)`` of the linearised 6-DOF error system ``ë = u`` (12 states, 6 inputs)."""
+    A = np.zeros((12, 12))
+    A[:6, 6:] = np.eye(6)
+    B = np.zeros((12, 6))
+    B[6:, :] = np.eye(6)
+    return A, B
+
+
+def per_dof(value, name, *, positive=False, nonnegative=False):
+    """A per-DOF weight or gain: one number for all six DOF, or six numbers."""
+    arr = np.asarray(value, dtype=object)
+    if arr.ndim == 0:
+        value = [value] * 6
+    return as_array(value, name, (6,), positive=positive, nonnegative=nonnegative)
+
+
+@dataclass(frozen=True)
+class LQRSettings:
+    """LQR weights of Eq. (4) for the error system of one set point.
+
+    Parameters
+    ----------
+    q_pos : array_like, shape (6,)
+        Position-error weights (diagonal of ``Q_pos``), > 0.
+    q_vel : array_like, shape (6,)
+        Velocity-error weights (diagonal of ``Q_vel``), ≥ 0; the notes take 1 where a table
+        gives none.
+    r : array_like, shape (6,)
+        Input weights (diagonal of ``R``), > 0.
+
+    Examples
+    --------
+    >>> K = LQRSettings(q_pos=4.0, q_vel=0.0, r=1.0).gain()
+    >>> round(float(K[0, 0]), 9), round(float(K[0, 6]), 9)   # k_p = √(q/r), k_d = √(2 k_p)
+    (2.0, 2.0)
+    """
+
+    q_pos: np.ndarray
+    q_vel: np.ndarray
+    r: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "q_pos", per_dof(self.q_pos, "q_pos", positive=True))
+        object.__setattr__(self, "q_vel", per_dof(self.q_vel, "q_vel", nonnegative=True))
+        object.__setattr__(self, "r", per_dof(self.r, "r", positive=True))
+
+    kind = "lqr"
+
+    def gain(self):
+        """Gain matrix ``K``, shape (6, 12), of ``u* = −K e_r`` (Eq. (5))."""
+        A, B = error_system()
+        Q = np.diag(np.concatenate([self.q_pos, self.q_vel]))
+        return lqr_gain(A, B, Q, np.diag(self.r))
+
+    def describe(self):
+        """Plain-text statement of the weights."""
+        return f"LQR q_pos={self.q_pos.tolist()} q_vel={self.q_vel.tolist()} r={self.r.tolist()}"
+
+
+@dataclass(frozen=True)
+class PDSettings:
+    """A plain PD law ``u = −K_p e − K_d ė`` with given (non-optimised) gains.
+
+    Parameters
+    ----------
+    kp : array_like, shape (6,)
+        Position gains [1/s²], > 0.
+    kd : array_like, shape (6,)
+        Velocity gains [1/s], > 0.
+    """
+
+    kp: np.ndarray
+    kd: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "kp", per_dof(self.kp, "kp", positive=True))
+        object.__setattr__(self, "kd", per_dof(self.kd, "kd", positive=True))
+
+    kind = "pd"
+
+    def gain(self):
+        """Gain matrix ``[diag(K_p), diag(K_d)]``, shape (6, 12)."""
+        return np.hstack([np.diag(self.kp), np.diag(self.kd)])
+
+    def describe(self):
+        """Plain-text statement of the gains."""
+        return f"PD kp={self.kp.tolist()} kd={self.kd.tolist()}"

@@ -1,0 +1,369 @@
+"""The :class:`Robot`: geometry, end-effector, drums and motors of a cable robot.
+
+A thin typed layer over :mod:`cablerobot.core`: it checks its fields once, then hands plain
+arrays to the compiled functions. Any number of cables ``n`` is accepted by the model; the
+regulator of :mod:`cablerobot.regulator` needs ``n = 6``.
+"""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .core import dynamics, kinematics, motors
+from .errors import ConfigError, PoseError
+from .validation import as_array, as_float
+
+#: |θ| above this is treated as the Euler-rate singularity θ = ±π/2 [rad]
+PITCH_LIMIT = np.pi / 2 - 1e-3
+#: reciprocal condition number below which a Jacobian counts as singular
+SINGULAR_RCOND = 1e-9
+
+
+def check_pose(X, name="pose"):
+    """Return ``X`` as a finite (6,) pose away from the Euler-rate singularity.
+
+    Raises
+    ------
+    ConfigError
+        Wrong shape or non-finite entries.
+    PoseError
+        ``|θ| ≥ π/2 − 10⁻³``, where ``P`` (Eq. (1)) is singular.
+    """
+    X = as_array(X, name, (6,))
+    if abs(X[4]) >= PITCH_LIMIT:
+        raise PoseError(f"{name}: pitch θ = {X[4]:.4f} rad is at the Euler-rate singularity ±π/2")
+    return X
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A cable-suspended parallel robot.
+
+    Parameters
+    ----------
+    anchors : ndarray, shape (n, 3)
+        Fixed cable anchors ``a_i``, world frame [m].
+    attachments : ndarray, shape (n, 3)
+        Cable attachments ``b_i`` on the end-effector, body frame about its centre [m].
+    mass : float
+        End-effector mass [kg] (payloads are passed separately, as point masses at the centre).
+    inertia : ndarray, shape (3, 3)
+        Body-frame inertia about the centre [kg·m²], symmetric positive definite.
+    gravity : ndarray, shape (3,)
+        Gravity acceleration, world frame [m/s²] (ICaSbot: ``[0, 0, 9.81]``, z down).
+    drum_radius, drum_inertia, viscous_friction : ndarray, shape (n,)
+        Per-cable drum radius ``r`` [m], rotary inertia ``J`` [kg·m²] and viscous friction
+        ``C_v`` [N·m·s/rad] (Eq. (2)).
+    stall_torque, no_load_speed : ndarray, shape (n,)
+        DC-motor line: stall torque ``τ_s`` [N·m] and no-load speed ``ω_n`` [rad/s].
+    ee_radius : float
+        Radius of the sphere enclosing the end-effector [m] (used for clearances).
+    home_pose : ndarray, shape (6,)
+        A pose inside the workspace, used to check the Jacobian's rank and as the default
+        starting guess of forward kinematics.
+    name, description : str
+        Free text.
+    """
+
+    anchors: np.ndarray
+    attachments: np.ndarray
+    mass: float
+    inertia: np.ndarray
+    gravity: np.ndarray
+    drum_radius: np.ndarray
+    drum_inertia: np.ndarray
+    viscous_friction: np.ndarray
+    stall_torque: np.ndarray
+    no_load_speed: np.ndarray
+    ee_radius: float
+    home_pose: np.ndarray
+    name: str = "robot"
+    description: str = field(default="", repr=False)
+
+    def __post_init__(self):
+        anchors = as_array(self.anchors, "anchors", (-1, 3))
+        n = anchors.shape[0]
+        if n == 0:
+            raise ConfigError("anchors: a robot needs at least one cable")
+        attachments = as_array(self.attachments, "attachments", (-1, 3))
+        if attachments.shape[0] != n:
+            raise ConfigError(
+                f"attachments: {attachments.shape[0]} attachments for {n} anchors; "
+                "each cable needs one anchor and one attachment"
+            )
+        inertia = as_array(self.inertia, "inertia", (3, 3))
+        if not np.allclose(inertia, inertia.T, rtol=1e-9, atol=1e-12):
+            raise ConfigError(f"inertia: must be symmetric, got {inertia.tolist()}")
+        eig = np.linalg.eigvalsh(inertia)
+        if eig.min() <= 0:
+            raise ConfigError(f"inertia: must be positive definite, eigenvalues {eig.tolist()}")
+        values = {
+            "anchors": anchors,
+            "attachments": attachments,
+            "inertia": inertia,
+            "mass": as_float(self.mass, "mass", positive=True),
+            "gravity": as_array(self.gravity, "gravity", (3,)),
+            "drum_radius": as_array(self.drum_radius, "drum_radius", (n,), positive=True),
+            "drum_inertia": as_array(self.drum_inertia, "drum_inertia", (n,), nonnegative=True),
+            "viscous_friction": as_array(
+                self.viscous_friction, "viscous_friction", (n,), nonnegative=True
+            ),
+            "stall_torque": as_array(self.stall_torque, "stall_torque", (n,), positive=True),
+            "no_load_speed": as_array(self.no_load_speed, "no_load_speed", (n,), positive=True),
+            "ee_radius": as_float(self.ee_radius, "ee_radius", positive=True),
+            "home_pose": check_pose(self.home_pose, "home_pose"),
+        }
+        for key, value in values.items():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(self, key, value)
+        for i in range(n):
+            for j in range(i + 1, n):
+                if np.allclose(anchors[i], anchors[j]) and np.allclose(
+                    attachments[i], attachments[j]
+                ):
+                    raise ConfigError(
+                        f"anchors: cables {i + 1} and {j + 1} have the same anchor and the same "
+                        "attachment, so the Jacobian is singular"
+                    )
+        S = self.jacobian(self.home_pose)
+        if n >= 6 and _rcond(S) < SINGULAR_RCOND:
+            raise ConfigError(
+                "anchors: the Jacobian is singular at home_pose "
+                f"(reciprocal condition number {_rcond(S):.1e}); coincident anchors or "
+                "attachments leave some motion unconstrained"
+            )
+
+    # -- basic properties -------------------------------------------------------------------
+
+    @property
+    def n_cables(self):
+        """Number of cables ``n``."""
+        return self.anchors.shape[0]
+
+    def with_changes(self, **changes):
+        """A copy with some fields replaced (checked again)."""
+        return replace(self, **changes)
+
+    def model(self, payload=0.0, mass=None):
+        """The core's model tuple (see :mod:`cablerobot.core.dynamics`).
+
+        Parameters
+        ----------
+        payload : float
+            Point mass added at the end-effector's centre [kg].
+        mass : float, optional
+            End-effector mass to use instead of :attr:`mass` (a controller's model) [kg].
+        """
+        payload = as_float(payload, "payload", nonnegative=True)
+        m = self.mass if mass is None else as_float(mass, "model mass", positive=True)
+        return (
+            np.ascontiguousarray(self.anchors),
+            np.ascontiguousarray(self.attachments),
+            float(m + payload),
+            np.ascontiguousarray(self.inertia),
+            np.ascontiguousarray(self.gravity),
+            np.ascontiguousarray(self.drum_radius),
+            np.ascontiguousarray(self.drum_inertia),
+            np.ascontiguousarray(self.viscous_friction),
+        )
+
+    # -- kinematics -------------------------------------------------------------------------
+
+    def cable_vectors(self, X):
+        """World-frame vectors from each anchor to its attachment, (n, 3) [m]."""
+        return kinematics.cable_vectors(check_pose(X, "X"), self.anchors, self.attachments)
+
+    def cable_lengths(self, X):
+        """Cable lengths ``q(X)``, (n,) [m].
+
+        Examples
+        --------
+        >>> import cablerobot as cr
+        >>> robot = cr.load_robot("icasbot")
+        >>> robot.cable_lengths([0, 0, 0.3, 0, 0, 0]).round(4).tolist()[:2]
+        [0.7062, 0.7062]
+        """
+        return kinematics.cable_lengths(check_pose(X, "X"), self.anchors, self.attachments)
+
+    def jacobian(self, X):
+        """Jacobian ``S_J = ∂q/∂X`` of Eq. (1), (n, 6)."""
+        X = check_pose(X, "X")
+        S = kinematics.jacobian(X, self.anchors, self.attachments)
+        if not np.all(np.isfinite(S)):
+            raise PoseError(
+                "X: a cable has zero length, its direction (and the Jacobian) is undefined"
+            )
+        return S
+
+    def jacobian_dot(self, X, Xd):
+        """Time derivative ``Ṡ_J`` of the Jacobian along ``Ẋ``, (n, 6)."""
+        X = check_pose(X, "X")
+        Xd = as_array(Xd, "Xd", (6,))
+        return kinematics.jacobian_dot(X, Xd, self.anchors, self.attachments)
+
+    def length_rates(self, X, Xd):
+        """Cable length rates ``q̇ = S_J Ẋ``, (n,) [m/s]."""
+        return self.jacobian(X) @ as_array(Xd, "Xd", (6,))
+
+    def drum_speeds(self, X, Xd):
+        """Drum speeds ``β̇ = −q̇/r``, (n,) [rad/s] (Eq. (2))."""
+        return motors.drum_speeds(self.length_rates(X, Xd), self.drum_radius)
+
+    def forward_kinematics(self, q, X_guess=None, *, tol=1e-12, max_iter=50):
+        """Pose from measured cable lengths, by Gauss–Newton on ``q(X) = q_meas``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Measured cable lengths [m]; ``n ≥ 6``.
+        X_guess : array_like, shape (6,), optional
+            Starting pose; default :attr:`home_pose`.
+        tol : float
+            Stop when the length residual's norm is below this [m].
+        max_iter : int
+            Iteration limit.
+
+        Returns
+        -------
+        ndarray, shape (6,)
+            The pose.
+
+        Raises
+        ------
+        PoseError
+            If fewer than six cables, or the iteration does not converge (lengths not reachable
+            from the guess, or a singular Jacobian on the way).
+        """
+        n = self.n_cables
+        q = as_array(q, "q", (n,), positive=True)
+        if n < 6:
+            raise PoseError(f"q: {n} cable lengths cannot fix the 6 DOF of the pose")
+        X = check_pose(self.home_pose if X_guess is None else X_guess, "X_guess").copy()
+        res = kinematics.cable_lengths(X, self.anchors, self.attachments) - q
+        for _ in range(max_iter):
+            if np.linalg.norm(res) < tol:
+                return X
+            S = kinematics.jacobian(X, self.anchors, self.attachments)
+            step = np.linalg.lstsq(S, -res, rcond=None)[0]
+            lam = 1.0
+            while lam > 1e-6:
+                Xn = X + lam * step
+                if abs(Xn[4]) < PITCH_LIMIT:
+                    rn = kinematics.cable_lengths(Xn, self.anchors, self.attachments) - q
+                    if np.linalg.norm(rn) < np.linalg.norm(res):
+                        break
+                lam *= 0.5
+            else:
+                break
+            X, res = Xn, rn
+        if np.linalg.norm(res) < max(tol, 1e-9):
+            return X
+        raise PoseError(
+            "q: forward kinematics did not converge "
+            f"(length residual {np.linalg.norm(res):.3e} m); the lengths may not be reachable, or the guess is too far"
+        )
+
+    # -- dynamics ---------------------------------------------------------------------------
+
+    def mass_matrix(self, X, payload=0.0):
+        """Inertia matrix ``D(X)`` of Eq. (1), (6, 6)."""
+        return dynamics.mass_matrix(check_pose(X, "X"), self.model(payload)[2], self.inertia)
+
+    def coriolis(self, X, Xd):
+        """Velocity-product vector ``C(X, Ẋ)`` of Eq. (1), (6,)."""
+        return dynamics.coriolis(check_pose(X, "X"), as_array(Xd, "Xd", (6,)), self.inertia)
+
+    def gravity_force(self, payload=0.0):
+        """Generalised gravity term ``ĝ`` of Eq. (1), (6,) [N]."""
+        return dynamics.gravity_vector(self.model(payload)[2], self.gravity)
+
+    def forward_dynamics(self, X, Xd, T, payload=0.0):
+        """Pose acceleration ``Ẍ`` from cable tensions ``T``, Eq. (1).
+
+        Parameters
+        ----------
+        X, Xd : array_like, shape (6,)
+            Pose [m, rad] and rate [m/s, rad/s].
+        T : array_like, shape (n,)
+            Cable tensions [N] (any sign: this is the model, not a feasibility check).
+        payload : float
+            Point mass at the end-effector's centre [kg].
+
+        Returns
+        -------
+        ndarray, shape (6,)
+        """
+        X = check_pose(X, "X")
+        Xd = as_array(Xd, "Xd", (6,))
+        T = as_array(T, "T", (self.n_cables,))
+        Xdd, ok = dynamics.forward_dynamics(X, Xd, T, self.model(payload))
+        if not ok:
+            raise PoseError("X: the inertia matrix D(X) is singular")
+        return Xdd
+
+    def inverse_dynamics(self, X, Xd, Xdd, payload=0.0):
+        """Cable tensions that produce ``Ẍ``: ``S_Jᵀ T = −(D Ẍ + C + ĝ)``, Eq. (2).
+
+        For ``n = 6`` the solution is unique; for ``n > 6`` this returns the minimum-norm
+        solution (which may contain negative tensions that another solution avoids).
+
+        Raises
+        ------
+        PoseError
+            If ``S_J`` is singular at ``X`` (``n = 6``) or ``n < 6`` (the wanted acceleration
+            cannot in general be produced).
+        """
+        X = check_pose(X, "X")
+        Xd = as_array(Xd, "Xd", (6,))
+        Xdd = as_array(Xdd, "Xdd", (6,))
+        model = self.model(payload)
+        S = self.jacobian(X)
+        n = self.n_cables
+        if n < 6:
+            raise PoseError(
+                f"inverse_dynamics: {n} cables cannot produce an arbitrary 6-DOF acceleration"
+            )
+        if _rcond(S) < SINGULAR_RCOND:
+            raise PoseError(f"X: the Jacobian is singular (reciprocal condition {_rcond(S):.1e})")
+        w = dynamics.generalized_force(X, Xd, Xdd, model)
+        if n == 6:
+            return np.linalg.solve(S.T, -w)
+        return np.linalg.lstsq(S.T, -w, rcond=None)[0]
+
+    def static_tensions(self, X, payload=0.0):
+        """Tensions holding the end-effector at rest at ``X``, (n,) [N]."""
+        return self.inverse_dynamics(X, np.zeros(6), np.zeros(6), payload)
+
+    def motor_torques(self, X, Xd, Xdd, payload=0.0):
+        """Tensions and motor torques for a motion ``(X, Ẋ, Ẍ)``, Eq. (2).
+
+        Returns
+        -------
+        T : ndarray, shape (n,)
+            Cable tensions [N].
+        tau : ndarray, shape (n,)
+            Motor torques ``τ = r T + J β̈ + C_v β̇`` [N·m].
+        """
+        X = check_pose(X, "X")
+        Xd = as_array(Xd, "Xd", (6,))
+        Xdd = as_array(Xdd, "Xdd", (6,))
+        T = self.inverse_dynamics(X, Xd, Xdd, payload)
+        S = self.jacobian(X)
+        qdd = S @ Xdd + self.jacobian_dot(X, Xd) @ Xd
+        betad = motors.drum_speeds(S @ Xd, self.drum_radius)
+        betadd = motors.drum_speeds(qdd, self.drum_radius)
+        tau = motors.motor_torques(
+            T, betadd, betad, self.drum_radius, self.drum_inertia, self.viscous_friction
+        )
+        return T, tau
+
+    def torque_envelope(self, omega):
+        """Lower and upper motor torque bounds at drum speeds ``omega`` [rad/s], each (…, n)."""
+        omega = np.asarray(omega, dtype=float)
+        return motors.torque_envelope(omega, self.stall_torque, self.no_load_speed)
+
+
+def _rcond(S):
+    s = np.linalg.svd(S, compute_uv=False)
+    return 0.0 if s[0] == 0 else s[-1] / s[0]

@@ -1,0 +1,144 @@
+"""The :class:`Scenario`: a robot, a regulation task, payloads and a controller."""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .core.integrator import PLANT_MOTOR, PLANT_TENSION
+from .errors import ConfigError, ControllerError, PoseError
+from .regulator import LQRSettings, PDSettings
+from .robot import SINGULAR_RCOND, Robot, _rcond, check_pose
+from .validation import as_float
+
+#: plant models by name, as the core's codes
+PLANTS = {"tension": PLANT_TENSION, "motor": PLANT_MOTOR}
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A point-to-point regulation run (paper Section 3).
+
+    Parameters
+    ----------
+    robot : Robot
+        The plant.
+    start, goal : array_like, shape (6,)
+        Initial pose (at rest) and set point ``X_f`` [m, rad].
+    duration : float
+        Simulated time [s].
+    regulator : LQRSettings or PDSettings
+        The main set point's controller.
+    dt : float
+        RK4 integration step [s] (default 1 ms).
+    control_period : float, optional
+        Period of the controller's zero-order hold [s]; a multiple of ``dt``. Default ``dt``.
+    payload : float
+        Point mass the plant carries at the end-effector's centre [kg].
+    model_payload : float, optional
+        Payload the controller's model assumes [kg]; default ``payload`` (known load).
+    model_mass : float, optional
+        End-effector mass the controller's model assumes [kg]; default the robot's.
+    plant : {"tension", "motor"}
+        ``"tension"`` (default, the paper's Eq. (7)): the motors' inner loop realises the
+        commanded tensions. ``"motor"``: the controller's torques drive the drums' inertia and
+        friction (see :mod:`cablerobot.core.integrator`).
+    stop_on_slack : bool
+        End the run at the first negative plant tension instead of recording and going on.
+    name, title, description : str
+        Identification; ``title`` cites the paper's section and tables.
+    paper : dict
+        Values the paper reports for this case, used only for comparison tables.
+    """
+
+    robot: Robot
+    start: np.ndarray
+    goal: np.ndarray
+    duration: float
+    regulator: LQRSettings | PDSettings
+    dt: float = 1e-3
+    control_period: float | None = None
+    payload: float = 0.0
+    model_payload: float | None = None
+    model_mass: float | None = None
+    plant: str = "tension"
+    stop_on_slack: bool = False
+    name: str = "scenario"
+    title: str = ""
+    description: str = field(default="", repr=False)
+    paper: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("start", check_pose(self.start, "start"))
+        set_("goal", check_pose(self.goal, "goal"))
+        set_("duration", as_float(self.duration, "duration", positive=True))
+        set_("dt", as_float(self.dt, "dt", positive=True))
+        period = self.dt if self.control_period is None else self.control_period
+        set_("control_period", as_float(period, "control_period", positive=True))
+        ratio = self.control_period / self.dt
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise ConfigError(
+                f"control_period: {self.control_period} s must be a whole multiple "
+                f"of dt = {self.dt} s"
+            )
+        if self.duration < self.dt:
+            raise ConfigError(
+                f"duration: {self.duration} s is shorter than one step dt = {self.dt} s"
+            )
+        set_("payload", as_float(self.payload, "payload", nonnegative=True))
+        mp = self.payload if self.model_payload is None else self.model_payload
+        set_("model_payload", as_float(mp, "model_payload", nonnegative=True))
+        mm = self.robot.mass if self.model_mass is None else self.model_mass
+        set_("model_mass", as_float(mm, "model_mass", positive=True))
+        if self.plant not in PLANTS:
+            raise ConfigError(f"plant: must be one of {sorted(PLANTS)}, got {self.plant!r}")
+        if not isinstance(self.regulator, LQRSettings | PDSettings):
+            raise ConfigError(
+                f"regulator: expected LQRSettings or PDSettings, got {self.regulator!r}"
+            )
+        if self.robot.n_cables != 6:
+            raise ControllerError(
+                f"the feedback-linearization regulator inverts S_J and needs exactly 6 cables; "
+                f"robot {self.robot.name!r} has {self.robot.n_cables}"
+            )
+        for label in ("start", "goal"):
+            check_static_pose(self.robot, getattr(self, label), self.payload, label)
+
+    @property
+    def n_steps(self):
+        """Number of integration steps."""
+        return round(self.duration / self.dt)
+
+    @property
+    def ctrl_every(self):
+        """Controller period in integration steps."""
+        return round(self.control_period / self.dt)
+
+    def with_changes(self, **changes):
+        """A copy with some fields replaced (checked again)."""
+        return replace(self, **changes)
+
+
+def check_static_pose(robot, X, payload, label):
+    """Raise :class:`PoseError` unless ``X`` is non-singular and held by positive tensions.
+
+    Parameters
+    ----------
+    robot : Robot
+    X : ndarray, shape (6,)
+    payload : float
+        Carried payload [kg].
+    label : str
+        Name used in the message (``"goal"``).
+    """
+    S = robot.jacobian(X)
+    if _rcond(S) < SINGULAR_RCOND:
+        raise PoseError(f"{label}: the Jacobian is singular at {X.tolist()}")
+    T = robot.static_tensions(X, payload)
+    if np.any(T <= 0):
+        i = int(np.argmin(T))
+        raise PoseError(
+            f"{label}: static tension of cable {i + 1} is {T[i]:.3g} N at {X.tolist()} "
+            f"with payload {payload} kg; the pose is outside the static workspace "
+            "(cables cannot push)"
+        )

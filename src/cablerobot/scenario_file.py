@@ -1,0 +1,110 @@
+"""Scenario files (TOML) → :class:`~cablerobot.scenario.Scenario`.
+
+Layout (see ``data/scenarios/`` for the bundled paper cases)::
+
+    name = "sec31-qz50"
+    title = "Section 3.1, Table I, Eq. (18)-(19)"
+    robot = "icasbot"                     # bundled name, or a path relative to this file
+    [motion]
+    start = [0.05, 0, 0.45, 0, 0, 0]
+    goal = [0, 0, 0.1, 0, 0, 0]
+    duration = 10.0                       # [s]
+    dt = 0.001                            # RK4 step [s], optional
+    control_period = 0.001                # controller hold [s], optional
+    [payload]
+    plant = 2.0                           # carried [kg]
+    model = 2.0                           # assumed by the controller [kg], optional
+    model_mass = 1.0                      # end-effector mass assumed by the controller, optional
+    [controller]
+    type = "lqr"                          # or "pd" with kp, kd
+    q_pos = [1, 1, 50, 1, 1, 1]           # one number or six
+    q_vel = 1
+    r = [1, 1, 0.1, 1, 1, 1]
+    [simulation]
+    plant = "tension"                     # or "motor" (drum dynamics driven by torques)
+    stop_on_slack = false
+    [paper]                               # the paper's reported values, for comparison only
+    final_pose = [...]
+"""
+
+from pathlib import Path
+
+from .errors import ConfigError
+from .presets import resolve
+from .regulator import LQRSettings, PDSettings
+from .robot_file import load_robot
+from .scenario import Scenario
+from .tomlfields import Table, read_toml
+
+
+def load_scenario(name_or_path):
+    """Load a scenario from a bundled name or a TOML file path.
+
+    Raises
+    ------
+    ConfigError, PoseError, ControllerError
+        With the file and field named in the message.
+    """
+    path = resolve(name_or_path, "scenarios")
+    return scenario_from_dict(read_toml(path), str(path), base=path.parent)
+
+
+def _robot(spec, base):
+    candidate = Path(base) / spec
+    if spec.endswith(".toml") and candidate.is_file():
+        return load_robot(candidate)
+    return load_robot(spec)
+
+
+def regulator_from_table(t):
+    """A regulator settings object from a ``[controller]``-like :class:`Table`."""
+    kind = t.string("type", "lqr", choices={"lqr", "pd"})
+    try:
+        if kind == "lqr":
+            return LQRSettings(q_pos=t.get("q_pos"), q_vel=t.get("q_vel", 1.0), r=t.get("r", 1.0))
+        return PDSettings(kp=t.get("kp"), kd=t.get("kd"))
+    except ConfigError as exc:
+        raise ConfigError(f"{t.where}.{exc}") from exc
+
+
+def scenario_from_dict(data, where="scenario", base="."):
+    """Build a :class:`Scenario` from a parsed scenario table (see the module docstring)."""
+    top = Table(data, where)
+    robot = _robot(top.string("robot"), base)
+    motion = top.table("motion")
+    payload = top.table("payload", required=False)
+    controller = top.table("controller")
+    sim = top.table("simulation", required=False)
+    paper = top.get("paper", {})
+    if not isinstance(paper, dict):
+        raise ConfigError(f"{where}.paper: expected a table")
+    kwargs = dict(
+        robot=robot,
+        name=top.string("name", Path(where).stem),
+        title=top.string("title", ""),
+        description=top.string("description", ""),
+        start=motion.get("start"),
+        goal=motion.get("goal"),
+        duration=motion.get("duration"),
+        dt=motion.get("dt", 1e-3),
+        control_period=motion.get("control_period", None),
+        payload=payload.get("plant", 0.0),
+        model_payload=payload.get("model", None),
+        model_mass=payload.get("model_mass", None),
+        regulator=regulator_from_table(controller),
+        plant=sim.string("plant", "tension", choices={"tension", "motor"}),
+        stop_on_slack=sim.boolean("stop_on_slack", False),
+        paper=paper,
+    )
+    extra = _extensions(top, kwargs)
+    for t in (top, motion, payload, controller, sim):
+        t.finish()
+    try:
+        return Scenario(**kwargs, **extra)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+
+
+def _extensions(top, kwargs):
+    """Fields added by later capabilities (obstacles, avoidance); none yet."""
+    return {}

@@ -1,0 +1,190 @@
+"""Run a :class:`~cablerobot.scenario.Scenario` through the compiled closed loop (Eq. (7)).
+
+:func:`simulate` returns a :class:`Result` with every logged signal and a ``summary`` dict.
+Nothing is clamped or hidden: a commanded or actual negative tension is recorded in the
+summary (and raises a :class:`~cablerobot.errors.SlackCableWarning`), and a run that
+diverges or meets a singular pose ends there, with its status and time in the summary.
+"""
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .core import integrator
+from .errors import SlackCableWarning
+from .scenario import PLANTS
+
+_STATUS = {
+    integrator.STATUS_OK: ("ok", "completed"),
+    integrator.STATUS_NONFINITE: ("diverged", "the state or command became non-finite"),
+    integrator.STATUS_CONTROLLER_SINGULAR: (
+        "singular",
+        "the controller met a singular Jacobian (S_J not invertible)",
+    ),
+    integrator.STATUS_PLANT_SINGULAR: ("singular", "the plant's inertia matrix became singular"),
+    integrator.STATUS_SLACK_STOP: ("slack", "stopped at the first negative cable tension"),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """Logged signals of one run, sampled every integration step.
+
+    Attributes
+    ----------
+    t : ndarray, shape (k,)
+        Time [s].
+    X, Xd, Xdd : ndarray, shape (k, 6)
+        Pose, rate and acceleration of the plant.
+    lengths : ndarray, shape (k, n)
+        Cable lengths [m].
+    tensions : ndarray, shape (k, n)
+        Plant cable tensions [N] (negative: the cable would be slack).
+    tensions_cmd : ndarray, shape (k, n)
+        Tensions the controller commanded (Eq. (6)) [N].
+    torques : ndarray, shape (k, n)
+        Motor torques applied [N·m].
+    omega : ndarray, shape (k, n)
+        Drum speeds ``β̇`` [rad/s].
+    summary : dict
+        See :func:`summarize`.
+    extra : dict
+        Further signals from extensions (e.g. obstacle clearances), each with ``k`` rows.
+    """
+
+    t: np.ndarray
+    X: np.ndarray
+    Xd: np.ndarray
+    Xdd: np.ndarray
+    lengths: np.ndarray
+    tensions: np.ndarray
+    tensions_cmd: np.ndarray
+    torques: np.ndarray
+    omega: np.ndarray
+    summary: dict
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def ok(self):
+        """True if the run completed (it may still have slack warnings)."""
+        return self.summary["status"] == "ok"
+
+
+def simulate(scenario, *, payload=None, model_payload=None, warn=True):
+    """Simulate a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    payload : float, optional
+        Override the plant's payload [kg].
+    model_payload : float, optional
+        Override the controller's assumed payload [kg]; by default it follows ``payload`` when
+        that is given and the scenario's controller knows its load.
+    warn : bool
+        Issue a :class:`SlackCableWarning` when a tension goes negative.
+
+    Returns
+    -------
+    Result
+    """
+    sc = scenario
+    if payload is not None:
+        known = sc.model_payload == sc.payload
+        changes = {"payload": payload}
+        if model_payload is not None:
+            changes["model_payload"] = model_payload
+        elif known:
+            changes["model_payload"] = payload
+        sc = sc.with_changes(**changes)
+    elif model_payload is not None:
+        sc = sc.with_changes(model_payload=model_payload)
+    plant = sc.robot.model(sc.payload)
+    model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
+    K = sc.regulator.gain()
+    status, k_end, logs = integrator.run_closed_loop(
+        sc.start, np.zeros(6), sc.n_steps, sc.dt, sc.ctrl_every, plant, model_hat,
+        PLANTS[sc.plant], sc.goal, K, sc.stop_on_slack,
+    )  # fmt: skip
+    m = k_end + 1
+    LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (a[:m].copy() for a in logs)
+    t = np.arange(m) * sc.dt
+    summary = summarize(sc, t, LX, LV, LA, LT, LTc, Ltau, Lw, status)
+    if warn and summary["slack"]["plant"]["samples"] + summary["slack"]["commanded"]["samples"]:
+        s = summary["slack"]
+        first = s["plant"]["first_time"] if s["plant"]["samples"] else s["commanded"]["first_time"]
+        warnings.warn(
+            f"{sc.name}: negative cable tension (slack cable) from t = {first:.3f} s; "
+            f"minimum plant tension {summary['min_tension']:.3g} N. Tensions are not clamped.",
+            SlackCableWarning,
+            stacklevel=2,
+        )
+    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary)
+
+
+def _first_negative(t, T):
+    neg = T < 0
+    rows = np.flatnonzero(neg.any(axis=1))
+    if rows.size == 0:
+        return {"samples": 0, "first_time": None, "cables": []}
+    return {
+        "samples": int(rows.size),
+        "first_time": float(t[rows[0]]),
+        "cables": (np.flatnonzero(neg.any(axis=0)) + 1).tolist(),
+    }
+
+
+def torque_share(robot, torques, omega):
+    """Each torque as a share of the DC-motor envelope bound in its own direction.
+
+    Returns
+    -------
+    ndarray, shape (k, n)
+        ``τ / upper(β̇)`` for ``τ ≥ 0``, ``τ / lower(β̇)`` for ``τ < 0``; above 1 means outside
+        the envelope (``inf`` where the bound is zero or has the wrong sign).
+    """
+    lo, hi = robot.torque_envelope(omega)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share = np.where(torques >= 0, torques / hi, torques / lo)
+        bad = np.where(torques >= 0, hi <= 0, lo >= 0) & (torques != 0)
+    return np.where(bad, np.inf, np.nan_to_num(share, nan=0.0))
+
+
+def summarize(sc, t, X, Xd, Xdd, T, Tc, tau, omega, status):
+    """Summary of a run: final pose and error, torque peaks, tensions, slack, status."""
+    name, message = _STATUS[status]
+    err = X[-1] - sc.goal
+    share = torque_share(sc.robot, tau, omega)
+    peak = np.unravel_index(np.argmax(np.abs(tau)), tau.shape)
+    ipeak_share = np.unravel_index(np.argmax(share), share.shape)
+    imin = np.unravel_index(np.argmin(T), T.shape)
+    complete = status == integrator.STATUS_OK
+    if not complete:
+        message = f"{message} at t = {t[-1]:.4f} s"
+    return {
+        "scenario": sc.name,
+        "status": name,
+        "message": message,
+        "completed": complete,
+        "duration": float(t[-1]),
+        "payload": sc.payload,
+        "model_payload": sc.model_payload,
+        "goal": sc.goal.tolist(),
+        "final_pose": X[-1].tolist(),
+        "final_error": err.tolist(),
+        "final_position_error_norm": float(np.linalg.norm(err[:3])),
+        "final_error_norm": float(np.linalg.norm(err)),
+        "final_speed": float(np.linalg.norm(Xd[-1, :3])),
+        "peak_torque": float(np.abs(tau[peak])),
+        "peak_torque_motor": int(peak[1]) + 1,
+        "peak_torque_time": float(t[peak[0]]),
+        "peak_torque_share": float(share[ipeak_share]),
+        "peak_torque_share_motor": int(ipeak_share[1]) + 1,
+        "peak_torque_share_time": float(t[ipeak_share[0]]),
+        "min_tension": float(T[imin]),
+        "min_tension_cable": int(imin[1]) + 1,
+        "min_tension_time": float(t[imin[0]]),
+        "max_tension": float(T.max()),
+        "slack": {"plant": _first_negative(t, T), "commanded": _first_negative(t, Tc)},
+    }

@@ -1,0 +1,95 @@
+"""Strict reading of TOML tables: every key is either used or reported as unknown.
+
+Files are read with :mod:`tomllib`; a :class:`Table` wraps one table, hands out its values
+by name, and :meth:`Table.finish` raises on any key nobody asked for (a typo must not be
+silently ignored). Error messages carry the file and the dotted key path.
+"""
+
+import tomllib
+from pathlib import Path
+
+from .errors import ConfigError
+
+_MISSING = object()
+
+
+def read_toml(path):
+    """Parse a TOML file, turning syntax errors into :class:`ConfigError` naming the file."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError as exc:
+        raise ConfigError(f"{path}: file not found") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
+
+
+class Table:
+    """A TOML table whose keys must all be consumed.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed table.
+    where : str
+        Prefix for messages, e.g. ``"robot.toml: [drums]"``.
+    """
+
+    def __init__(self, data, where):
+        if not isinstance(data, dict):
+            raise ConfigError(f"{where}: expected a table, got {type(data).__name__}")
+        self.data = data
+        self.where = where
+        self.used = set()
+
+    def name(self, key):
+        """The dotted name of ``key`` for messages."""
+        return f"{self.where}.{key}"
+
+    def get(self, key, default=_MISSING):
+        """The value of ``key``; required unless a default is given."""
+        self.used.add(key)
+        if key in self.data:
+            return self.data[key]
+        if default is _MISSING:
+            raise ConfigError(f"{self.name(key)}: required field is missing")
+        return default
+
+    def has(self, key):
+        """Whether ``key`` is present (does not mark it used)."""
+        return key in self.data
+
+    def table(self, key, required=True):
+        """A sub-table as a :class:`Table` (an empty one if optional and absent)."""
+        value = self.get(key, _MISSING if required else {})
+        return Table(value, self.name(key))
+
+    def tables(self, key):
+        """An array of tables (``[[key]]``) as a list of :class:`Table`; empty if absent."""
+        value = self.get(key, [])
+        if not isinstance(value, list):
+            raise ConfigError(f"{self.name(key)}: expected an array of tables ([[{key}]])")
+        return [Table(v, f"{self.name(key)}[{i}]") for i, v in enumerate(value)]
+
+    def string(self, key, default=_MISSING, choices=None):
+        """A string value, optionally one of ``choices``."""
+        value = self.get(key, default)
+        if not isinstance(value, str):
+            raise ConfigError(f"{self.name(key)}: expected a string, got {value!r}")
+        if choices is not None and value not in choices:
+            raise ConfigError(f"{self.name(key)}: must be one of {sorted(choices)}, got {value!r}")
+        return value
+
+    def boolean(self, key, default=_MISSING):
+        """A boolean value."""
+        value = self.get(key, default)
+        if not isinstance(value, bool):
+            raise ConfigError(f"{self.name(key)}: expected true or false, got {value!r}")
+        return value
+
+    def finish(self):
+        """Raise :class:`ConfigError` if the table holds keys nobody read."""
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            raise ConfigError(f"{self.where}: unknown field(s) {', '.join(map(repr, unknown))}")

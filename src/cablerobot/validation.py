@@ -1,0 +1,77 @@
+"""Argument checks shared by the typed layer: shapes, finiteness, signs.
+
+Each check raises :class:`~cablerobot.errors.ConfigError` (a ``ValueError``) whose message
+starts with the field's name, so a user can find the offending entry.
+"""
+
+import numpy as np
+
+from .errors import ConfigError
+
+
+def as_array(value, name, shape, *, positive=False, nonnegative=False):
+    """Return ``value`` as a float64 array of ``shape``, finite, optionally positive.
+
+    Parameters
+    ----------
+    value : array_like
+        The value to check.
+    name : str
+        Field name used in error messages.
+    shape : tuple of int
+        Required shape; ``-1`` matches any length on that axis.
+    positive, nonnegative : bool
+        Require every entry ``> 0`` (``≥ 0``).
+
+    Returns
+    -------
+    ndarray
+        A new float64 array.
+
+    Raises
+    ------
+    ConfigError
+        If the value is not numeric, has the wrong shape, is not finite, or has the wrong sign.
+    """
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(
+            f"{name}: expected numbers of shape {_fmt(shape)}, got {value!r}"
+        ) from exc
+    if arr.ndim != len(shape) or any(
+        s != -1 and s != d for s, d in zip(shape, arr.shape, strict=False)
+    ):
+        raise ConfigError(f"{name}: expected shape {_fmt(shape)}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{name}: contains a non-finite value (NaN or inf): {arr.tolist()}")
+    if positive and np.any(arr <= 0):
+        raise ConfigError(f"{name}: must be positive, got {arr.tolist()}")
+    if nonnegative and np.any(arr < 0):
+        raise ConfigError(f"{name}: must be non-negative, got {arr.tolist()}")
+    return arr
+
+
+def as_float(value, name, *, positive=False, nonnegative=False):
+    """Return ``value`` as a finite float, optionally positive (non-negative)."""
+    if isinstance(value, bool):
+        raise ConfigError(f"{name}: expected a number, got {value!r}")
+    return float(as_array(value, name, (), positive=positive, nonnegative=nonnegative))
+
+
+def per_cable(value, name, n, *, positive=False, nonnegative=False):
+    """A per-cable parameter given as one number for all cables or as ``n`` numbers."""
+    arr = np.array(value, dtype=object)
+    if arr.ndim == 0:
+        x = as_float(value, name, positive=positive, nonnegative=nonnegative)
+        return np.full(n, x)
+    return as_array(value, name, (n,), positive=positive, nonnegative=nonnegative)
+
+
+def _fmt(shape):
+    return (
+        "("
+        + ", ".join("n" if s == -1 else str(s) for s in shape)
+        + ("," if len(shape) == 1 else "")
+        + ")"
+    )

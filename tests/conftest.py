@@ -1,0 +1,32 @@
+import os
+
+import numpy as np
+import pytest
+from hypothesis import settings
+from hypothesis import strategies as st
+
+import cablerobot as cr
+
+# numba compiles on first call (seconds), so no per-example deadline; on CI the examples are
+# derandomised so that a red run can be reproduced exactly.
+settings.register_profile("default", deadline=None, max_examples=60)
+settings.register_profile("ci", deadline=None, max_examples=60, derandomize=True)
+settings.load_profile("ci" if os.environ.get("CI") else "default")
+
+
+@pytest.fixture(scope="session")
+def icasbot():
+    return cr.load_robot("icasbot")
+
+
+def poses(z=(0.15, 0.6), xy=0.1, ang=0.3):
+    """Hypothesis strategy: poses inside ICaSbot's workspace (z down, below the base)."""
+    f = st.floats
+    return st.tuples(f(-xy, xy), f(-xy, xy), f(*z), f(-ang, ang), f(-ang, ang), f(-ang, ang)).map(
+        np.array
+    )
+
+
+def rates(scale=1.0):
+    f = st.floats(-scale, scale)
+    return st.tuples(f, f, f, f, f, f).map(np.array)
