@@ -73,9 +73,10 @@ class Scenario:
         set_("goal", check_pose(self.goal, "goal"))
         set_("duration", as_float(self.duration, "duration", positive=True))
         set_("dt", as_float(self.dt, "dt", positive=True))
-        period = self.dt if self.control_period is None else self.control_period
-        set_("control_period", as_float(period, "control_period", positive=True))
-        ratio = self.control_period / self.dt
+        if self.control_period is not None:
+            # None stays None: the hold then follows dt when dt is changed later
+            set_("control_period", as_float(self.control_period, "control_period", positive=True))
+        ratio = self.hold / self.dt
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
             raise ConfigError(
                 f"control_period: {self.control_period} s must be a whole multiple "
@@ -110,9 +111,14 @@ class Scenario:
         return round(self.duration / self.dt)
 
     @property
+    def hold(self):
+        """Controller period actually used [s]: ``control_period``, or ``dt`` if unset."""
+        return self.dt if self.control_period is None else self.control_period
+
+    @property
     def ctrl_every(self):
         """Controller period in integration steps."""
-        return round(self.control_period / self.dt)
+        return round(self.hold / self.dt)
 
     def with_changes(self, **changes):
         """A copy with some fields replaced (checked again)."""

@@ -64,7 +64,7 @@ def regulator_from_table(t):
             return LQRSettings(q_pos=t.get("q_pos"), q_vel=t.get("q_vel", 1.0), r=t.get("r", 1.0))
         return PDSettings(kp=t.get("kp"), kd=t.get("kd"))
     except ConfigError as exc:
-        raise ConfigError(f"{t.where}.{exc}") from exc
+        raise ConfigError(f"{t.name()}.{exc}") from exc
 
 
 def scenario_from_dict(data, where="scenario", base="."):
@@ -77,7 +77,7 @@ def scenario_from_dict(data, where="scenario", base="."):
     sim = top.table("simulation", required=False)
     paper = top.get("paper", {})
     if not isinstance(paper, dict):
-        raise ConfigError(f"{where}.paper: expected a table")
+        raise ConfigError(f"{top.name('paper')}: expected a table")
     kwargs = dict(
         robot=robot,
         name=top.string("name", Path(where).stem),

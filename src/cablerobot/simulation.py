@@ -24,6 +24,10 @@ _STATUS = {
     ),
     integrator.STATUS_PLANT_SINGULAR: ("singular", "the plant's inertia matrix became singular"),
     integrator.STATUS_SLACK_STOP: ("slack", "stopped at the first negative cable tension"),
+    integrator.STATUS_PITCH_SINGULAR: (
+        "singular",
+        "the pitch θ reached ±π/2, the Euler-rate singularity of P (Eq. (1))",
+    ),
 }
 
 

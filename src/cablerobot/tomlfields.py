@@ -32,20 +32,24 @@ class Table:
     ----------
     data : dict
         The parsed table.
-    where : str
-        Prefix for messages, e.g. ``"robot.toml: [drums]"``.
+    file : str
+        The file, for messages.
+    path : tuple of str
+        Keys leading to this table from the top of the file.
     """
 
-    def __init__(self, data, where):
+    def __init__(self, data, file, path=()):
+        self.file = file
+        self.path = tuple(path)
+        self.where = f"{file}: [{'.'.join(self.path)}]" if self.path else str(file)
         if not isinstance(data, dict):
-            raise ConfigError(f"{where}: expected a table, got {type(data).__name__}")
+            raise ConfigError(f"{self.where}: expected a table, got {type(data).__name__}")
         self.data = data
-        self.where = where
         self.used = set()
 
-    def name(self, key):
-        """The dotted name of ``key`` for messages."""
-        return f"{self.where}.{key}"
+    def name(self, key=None):
+        """``file: dotted.key`` for messages (the table itself without ``key``)."""
+        return f"{self.file}: {'.'.join((*self.path, key) if key else self.path)}"
 
     def get(self, key, default=_MISSING):
         """The value of ``key``; required unless a default is given."""
@@ -63,14 +67,14 @@ class Table:
     def table(self, key, required=True):
         """A sub-table as a :class:`Table` (an empty one if optional and absent)."""
         value = self.get(key, _MISSING if required else {})
-        return Table(value, self.name(key))
+        return Table(value, self.file, (*self.path, key))
 
     def tables(self, key):
         """An array of tables (``[[key]]``) as a list of :class:`Table`; empty if absent."""
         value = self.get(key, [])
         if not isinstance(value, list):
             raise ConfigError(f"{self.name(key)}: expected an array of tables ([[{key}]])")
-        return [Table(v, f"{self.name(key)}[{i}]") for i, v in enumerate(value)]
+        return [Table(v, self.file, (*self.path, f"{key}[{i}]")) for i, v in enumerate(value)]
 
     def string(self, key, default=_MISSING, choices=None):
         """A string value, optionally one of ``choices``."""

@@ -11,7 +11,7 @@ from numba import njit
 
 from .dynamics import generalized_force
 from .kinematics import cable_state
-from .linalg import solve
+from .linalg import matvec, solve
 
 
 @njit(cache=True)
@@ -36,7 +36,7 @@ def regulator_input(X, Xd, X_goal, K):
     for k in range(6):
         e[k] = X[k] - X_goal[k]
         e[6 + k] = Xd[k]
-    return -(K @ e)
+    return -matvec(K, e)
 
 
 @njit(cache=True)
@@ -67,7 +67,7 @@ def feedback_linearization(X, Xd, v, model_hat):
     _, S, bias = cable_state(X, Xd, model_hat[0], model_hat[1])
     w = generalized_force(X, Xd, v, model_hat)
     T, ok = solve(S.T.copy(), -w)
-    qd = S @ Xd
-    qdd = S @ v + bias
+    qd = matvec(S, Xd)
+    qdd = matvec(S, v) + bias
     tau = r * T - J * qdd / r - Cv * qd / r
     return T, tau, ok

@@ -13,18 +13,38 @@ import numpy as np
 from numba import njit
 
 from .kinematics import cable_state
-from .linalg import solve
+from .linalg import cross, matvec, rmatvec, solve
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
+
+
+@njit(cache=True)
+def rotational_inertia(X, inertia):
+    """Rotational block ``Pᵀ I P`` of ``D`` (Eq. (1)), shape (3, 3) [kg·m²]."""
+    P = euler_rate_matrix(X[3:6])
+    IP = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            s = 0.0
+            for k in range(3):
+                s += inertia[i, k] * P[k, j]
+            IP[i, j] = s
+    M = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            s = 0.0
+            for k in range(3):
+                s += P[k, i] * IP[k, j]
+            M[i, j] = s
+    return M
 
 
 @njit(cache=True)
 def mass_matrix(X, mass, inertia):
     """Inertia matrix ``D = blockdiag(m I₃, Pᵀ I P)`` of Eq. (1), shape (6, 6)."""
-    P = euler_rate_matrix(X[3:6])
     D = np.zeros((6, 6))
     for k in range(3):
         D[k, k] = mass
-    D[3:6, 3:6] = P.T @ inertia @ P
+    D[3:6, 3:6] = rotational_inertia(X, inertia)
     return D
 
 
@@ -44,11 +64,10 @@ def coriolis(X, Xd, inertia):
     od = Xd[3:6]
     P = euler_rate_matrix(o)
     Pd = euler_rate_matrix_dot(o, od)
-    w = P @ od
-    Iw = inertia @ w
-    gyro = inertia @ (Pd @ od) + np.cross(w, Iw)
+    w = matvec(P, od)
+    gyro = matvec(inertia, matvec(Pd, od)) + cross(w, matvec(inertia, w))
     C = np.zeros(6)
-    C[3:6] = P.T @ gyro
+    C[3:6] = rmatvec(P, gyro)
     return C
 
 
@@ -62,6 +81,17 @@ def gravity_vector(mass, gravity):
     for k in range(3):
         gh[k] = -mass * gravity[k]
     return gh
+
+
+@njit(cache=True)
+def solve_mass_matrix(X, mass, inertia, rhs):
+    """Solve ``D Ẍ = rhs`` using the block structure of ``D``; returns ``Ẍ, ok``."""
+    out = np.empty(6)
+    for k in range(3):
+        out[k] = rhs[k] / mass
+    rot, ok = solve(rotational_inertia(X, inertia), rhs[3:6].copy())
+    out[3:6] = rot
+    return out, ok
 
 
 @njit(cache=True)
@@ -86,19 +116,19 @@ def forward_dynamics(X, Xd, T, model):
     """
     anchors, attachments, mass, inertia, gravity = model[0], model[1], model[2], model[3], model[4]
     _, S, _ = cable_state(X, Xd, anchors, attachments)
-    rhs = -(S.T @ T) - coriolis(X, Xd, inertia) - gravity_vector(mass, gravity)
-    return solve(mass_matrix(X, mass, inertia), rhs)
+    rhs = -rmatvec(S, T) - coriolis(X, Xd, inertia) - gravity_vector(mass, gravity)
+    return solve_mass_matrix(X, mass, inertia, rhs)
 
 
 @njit(cache=True)
 def generalized_force(X, Xd, Xdd, model):
     """Generalised force the cables must supply, ``w = D Ẍ + C + ĝ``, so that ``S_Jᵀ T = −w``."""
     mass, inertia, gravity = model[2], model[3], model[4]
-    return (
-        mass_matrix(X, mass, inertia) @ Xdd
-        + coriolis(X, Xd, inertia)
-        + gravity_vector(mass, gravity)
-    )
+    w = coriolis(X, Xd, inertia) + gravity_vector(mass, gravity)
+    for k in range(3):
+        w[k] += mass * Xdd[k]
+    w[3:6] += matvec(rotational_inertia(X, inertia), Xdd[3:6])
+    return w
 
 
 @njit(cache=True)

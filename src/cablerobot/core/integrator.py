@@ -21,6 +21,7 @@ from numba import njit
 from .control import feedback_linearization, regulator_input
 from .dynamics import forward_dynamics
 from .kinematics import cable_state
+from .linalg import matvec
 from .plant import plant_acceleration
 
 PLANT_TENSION = 0
@@ -32,6 +33,9 @@ STATUS_NONFINITE = 1
 STATUS_CONTROLLER_SINGULAR = 2
 STATUS_PLANT_SINGULAR = 3
 STATUS_SLACK_STOP = 4
+STATUS_PITCH_SINGULAR = 5
+#: |θ| at which the run stops: P of Eq. (1) is singular at ±π/2 [rad]
+PITCH_STOP = np.pi / 2 - 1e-3
 
 
 @njit(cache=True)
@@ -61,9 +65,11 @@ def plant_response(X, Xd, command, model, plant_kind):
 
 
 @njit(cache=True)
-def _rk4_step(X, Xd, cmd, dt, model, kind):
-    """One RK4 step of ``(X, Ẋ)`` under a held command; returns ``X, Ẋ, ok``."""
-    a1, _, ok1 = plant_response(X, Xd, cmd, model, kind)
+def _rk4_step(X, Xd, a1, cmd, dt, model, kind):
+    """One RK4 step of ``(X, Ẋ)`` under a held command, given the first stage's acceleration.
+
+    Returns ``X, Ẋ, ok``.
+    """
     X2 = X + 0.5 * dt * Xd
     V2 = Xd + 0.5 * dt * a1
     a2, _, ok2 = plant_response(X2, V2, cmd, model, kind)
@@ -75,7 +81,7 @@ def _rk4_step(X, Xd, cmd, dt, model, kind):
     a4, _, ok4 = plant_response(X4, V4, cmd, model, kind)
     Xn = X + dt / 6.0 * (Xd + 2.0 * V2 + 2.0 * V3 + V4)
     Vn = Xd + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-    return Xn, Vn, ok1 and ok2 and ok3 and ok4
+    return Xn, Vn, ok2 and ok3 and ok4
 
 
 @njit(cache=True)
@@ -163,10 +169,10 @@ def run_closed_loop(
         Lq[k] = q
         LT[k] = T
         LTc[k] = Tc
-        omega = -(S @ Xd) / r
+        omega = -matvec(S, Xd) / r
         if plant_kind == PLANT_TENSION:
             # Eq. (2) with the drum motion that the tensions actually produce
-            Ltau[k] = r * T - plant[6] * (S @ a + bias) / r + plant[7] * omega
+            Ltau[k] = r * T - plant[6] * (matvec(S, a) + bias) / r + plant[7] * omega
         else:
             Ltau[k] = tau
         Lw[k] = omega
@@ -175,11 +181,15 @@ def run_closed_loop(
             break
         if k == n_steps:
             break
-        X, Xd, ok = _rk4_step(X, Xd, cmd, dt, plant, plant_kind)
+        X, Xd, ok = _rk4_step(X, Xd, a, cmd, dt, plant, plant_kind)
         k += 1
         if not (ok and _all_finite(X) and _all_finite(Xd)):
             # the failed state is not logged: the last row is the last finite state
             k -= 1
             status = STATUS_NONFINITE if ok else STATUS_PLANT_SINGULAR
+            break
+        if abs(X[4]) >= PITCH_STOP:
+            k -= 1
+            status = STATUS_PITCH_SINGULAR
             break
     return status, k, (LX, LV, LA, Lq, LT, LTc, Ltau, Lw)

@@ -9,6 +9,7 @@ as in Eq. (1) of the paper.
 import numpy as np
 from numba import njit
 
+from .linalg import cross, matvec, rmatvec
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 
 
@@ -88,10 +89,10 @@ def cable_state(X, Xd, anchors, attachments):
     R = rotation_matrix(o)
     P = euler_rate_matrix(o)
     Pd = euler_rate_matrix_dot(o, od)
-    wb = P @ od
-    wbd = Pd @ od  # body angular acceleration when Ẍ = 0
-    ww = R @ wb
-    wwd = R @ wbd
+    wb = matvec(P, od)
+    wbd = matvec(Pd, od)  # body angular acceleration when Ẍ = 0
+    ww = matvec(R, wb)
+    wwd = matvec(R, wbd)
     n = anchors.shape[0]
     q = np.empty(n)
     S = np.empty((n, 6))
@@ -178,23 +179,23 @@ def jacobian_dot(X, Xd, anchors, attachments):
     R = rotation_matrix(o)
     P = euler_rate_matrix(o)
     Pd = euler_rate_matrix_dot(o, od)
-    wb = P @ od
-    ww = R @ wb
+    wb = matvec(P, od)
+    ww = matvec(R, wb)
     n = anchors.shape[0]
     Sd = np.empty((n, 6))
     for i in range(n):
         b = attachments[i]
-        rb = R @ b
+        rb = matvec(R, b)
         li = X[0:3] + rb - anchors[i]
         qi = np.sqrt(np.sum(li * li))
         u = li / qi
-        ld = Xd[0:3] + np.cross(ww, rb)
+        ld = Xd[0:3] + cross(ww, rb)
         ud = (ld - u * np.dot(u, ld)) / qi
-        ub = R.T @ u
+        ub = rmatvec(R, u)
         # d(Rᵀu)/dt = Rᵀu̇ − ω_b × Rᵀu
-        ubd = R.T @ ud - np.cross(wb, ub)
-        c = np.cross(b, ub)
-        cd = np.cross(b, ubd)
+        ubd = rmatvec(R, ud) - cross(wb, ub)
+        c = cross(b, ub)
+        cd = cross(b, ubd)
         Sd[i, 0:3] = ud
-        Sd[i, 3:6] = cd @ P + c @ Pd
+        Sd[i, 3:6] = rmatvec(P, cd) + rmatvec(Pd, c)
     return Sd

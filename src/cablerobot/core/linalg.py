@@ -63,3 +63,38 @@ def solve(A, b):
             s -= M[k, j] * x[j]
         x[k] = s / M[k, k]
     return x, True
+
+
+@njit(cache=True, inline="always")
+def matvec(A, x):
+    """``A @ x`` by explicit loops (numba's ``@`` calls BLAS, slow at these sizes)."""
+    m, n = A.shape
+    y = np.zeros(m)
+    for i in range(m):
+        s = 0.0
+        for j in range(n):
+            s += A[i, j] * x[j]
+        y[i] = s
+    return y
+
+
+@njit(cache=True, inline="always")
+def rmatvec(A, x):
+    """``A.T @ x`` by explicit loops."""
+    m, n = A.shape
+    y = np.zeros(n)
+    for i in range(m):
+        xi = x[i]
+        for j in range(n):
+            y[j] += A[i, j] * xi
+    return y
+
+
+@njit(cache=True, inline="always")
+def cross(a, b):
+    """Cross product of two 3-vectors."""
+    c = np.empty(3)
+    c[0] = a[1] * b[2] - a[2] * b[1]
+    c[1] = a[2] * b[0] - a[0] * b[2]
+    c[2] = a[0] * b[1] - a[1] * b[0]
+    return c

@@ -16,7 +16,7 @@ from numba import njit
 
 from .dynamics import coriolis, gravity_vector, mass_matrix
 from .kinematics import cable_state
-from .linalg import solve
+from .linalg import matvec, rmatvec, solve
 
 
 @njit(cache=True)
@@ -46,21 +46,21 @@ def plant_acceleration(X, Xd, tau, model):
     q, S, bias = cable_state(X, Xd, anchors, attachments)
     n = q.shape[0]
     M = mass_matrix(X, mass, inertia)
-    qd = S @ Xd
+    qd = matvec(S, Xd)
     jr2 = J / (r * r)
     rhs = -coriolis(X, Xd, inertia) - gravity_vector(mass, gravity)
     # the drum terms, each along its own cable
     f = np.empty(n)
     for i in range(n):
         f[i] = tau[i] / r[i] + jr2[i] * bias[i] + Cv[i] / (r[i] * r[i]) * qd[i]
-    rhs -= S.T @ f
+    rhs -= rmatvec(S, f)
     for i in range(n):
         for a in range(6):
             sa = S[i, a] * jr2[i]
             for b in range(6):
                 M[a, b] += sa * S[i, b]
     Xdd, ok = solve(M, rhs)
-    qdd = S @ Xdd + bias
+    qdd = matvec(S, Xdd) + bias
     T = np.empty(n)
     for i in range(n):
         # T = (τ − J β̈ − C_v β̇)/r with β = −q/r

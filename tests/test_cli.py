@@ -1,0 +1,52 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cablerobot.cli import main
+
+
+def test_simulate_writes_results_summary_and_figures(tmp_path, capsys):
+    assert main(["simulate", "sec31-qz5", "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert "final pose" in printed and "peak torque" in printed
+    header = (tmp_path / "results.csv").read_text().splitlines()[0].split(",")
+    pose = ["x", "y", "z", "psi", "theta", "phi"]
+    expected = ["t", *pose, *("d" + c for c in pose)]
+    for p in ("T", "tau", "omega"):
+        expected += [f"{p}{i}" for i in range(1, 7)]
+    assert header[: len(expected)] == expected
+    data = np.loadtxt(tmp_path / "results.csv", delimiter=",", skiprows=1)
+    assert data.shape == (10001, len(header))
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("final_pose", "final_error_norm", "peak_torque", "peak_torque_share",
+                "min_tension", "slack", "status"):  # fmt: skip
+        assert key in summary
+    np.testing.assert_allclose(summary["final_pose"], data[-1, 1:7], atol=1e-8)
+    for png in ("pose.png", "fig4_motor_torques.png", "fig5_velocity_acceleration.png"):
+        assert (tmp_path / png).stat().st_size > 10_000
+
+
+def test_scenarios_lists_bundled(capsys):
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    assert "sec31-qz50" in out and "sec31-qz5" in out
+
+
+def test_errors_exit_2_with_message(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        'robot = "icasbot"\n[controller]\nq_pos = 1\n[motion]\nstart = [0,0,0.3,0,0,0]\n'
+    )
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "motion.goal: required field is missing" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("cmd", [[], ["simulate"], ["scenarios"]])
+def test_help_on_every_command(cmd):
+    out = subprocess.run(
+        [sys.executable, "-m", "cablerobot", *cmd, "--help"], capture_output=True, text=True
+    )
+    assert out.returncode == 0 and "usage: cablerobot" in out.stdout

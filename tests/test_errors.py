@@ -1,0 +1,150 @@
+import copy
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+import cablerobot as cr
+from cablerobot.presets import resolve
+from cablerobot.robot_file import robot_from_dict
+from cablerobot.scenario_file import scenario_from_dict
+
+
+def _load(kind, name):
+    with resolve(name, kind).open("rb") as fh:
+        return tomllib.load(fh)
+
+
+ROBOT = _load("robots", "icasbot")
+SCEN = _load("scenarios", "sec31-qz50")
+
+
+def robot_with(edit):
+    d = copy.deepcopy(ROBOT)
+    edit(d)
+    return robot_from_dict(d, "test.toml")
+
+
+def scenario_with(edit):
+    d = copy.deepcopy(SCEN)
+    edit(d)
+    return scenario_from_dict(d, "test.toml")
+
+
+def test_bundled_files_load():
+    assert cr.load_robot("icasbot").n_cables == 6
+    assert cr.load_scenario("sec31-qz5").regulator.q_pos[2] == 5.0
+
+
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (lambda d: d["end_effector"].pop("mass"), r"end_effector\.mass: required field is missing"),
+        (lambda d: d["drums"].update(radus=1.0), r"\[?drums\]?.*unknown field.*'radus'"),
+        (lambda d: d.update(colour="red"), r"unknown field.*'colour'"),
+        (lambda d: d["cables"].update(anchors=[[0, 0]] * 6), r"cables\.anchors: expected shape"),
+        (lambda d: d["cables"].update(attachments=d["cables"]["attachments"][:5]), "attachments"),
+        (lambda d: d["end_effector"].update(mass=math.nan), r"end_effector\.mass: .*non-finite"),
+        (lambda d: d["end_effector"].update(mass=-1.0), r"end_effector\.mass: must be positive"),
+        (lambda d: d["end_effector"].update(mass=0.0), r"end_effector\.mass: must be positive"),
+        (
+            lambda d: d["end_effector"].update(inertia=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]),
+            "inertia: must be positive definite",
+        ),
+        (
+            lambda d: d["end_effector"].update(inertia=[[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]),
+            "inertia: must be symmetric",
+        ),
+        (lambda d: d["drums"].update(radius=[0.015] * 5), r"drums\.radius: expected shape \(6,\)"),
+        (lambda d: d["motors"].update(stall_torque="big"), r"motors\.stall_torque"),
+        (lambda d: d.update(gravity=[0, 0, math.inf]), r"gravity: .*non-finite"),
+    ],
+)
+def test_bad_robot_fields_are_named(edit, match):
+    with pytest.raises(cr.ConfigError, match=match):
+        robot_with(edit)
+
+
+def test_coincident_anchors_make_a_singular_jacobian():
+    def edit(d):
+        d["cables"]["anchors"] = [[0.3, -0.5, 0.0]] * 6  # every cable from one point
+
+    with pytest.raises(cr.ConfigError, match="Jacobian is singular"):
+        robot_with(edit)
+
+
+def test_duplicate_cable_is_named():
+    def edit(d):
+        d["cables"]["anchors"][1] = d["cables"]["anchors"][0]
+        d["cables"]["attachments"][1] = d["cables"]["attachments"][0]
+
+    with pytest.raises(cr.ConfigError, match="cables 1 and 2"):
+        robot_with(edit)
+
+
+def test_malformed_toml_names_the_file(tmp_path):
+    p = tmp_path / "broken.toml"
+    p.write_text("name = \n")
+    with pytest.raises(cr.ConfigError, match="broken.toml: not valid TOML"):
+        cr.load_robot(p)
+    with pytest.raises(cr.ConfigError, match="neither a bundled robot"):
+        cr.load_robot("no-such-robot")
+
+
+def test_goal_with_negative_static_tension_is_rejected():
+    # above the anchor plane (z < 0 with z down) the cables would have to push
+    with pytest.raises(cr.PoseError, match=r"goal: static tension of cable \d+ is -"):
+        scenario_with(lambda d: d["motion"].update(goal=[0.0, 0.0, -0.1, 0, 0, 0]))
+
+
+def test_goal_far_outside_the_base_is_rejected():
+    with pytest.raises(cr.PoseError, match="goal: static tension"):
+        scenario_with(lambda d: d["motion"].update(goal=[1.5, 0.0, 0.3, 0, 0, 0]))
+
+
+@pytest.mark.parametrize(
+    "edit, exc, match",
+    [
+        (lambda d: d["motion"].pop("goal"), cr.ConfigError, r"motion\.goal: required"),
+        (lambda d: d["motion"].update(goal=[0, 0, 0.1]), cr.ConfigError, r"goal: expected shape"),
+        (lambda d: d["motion"].update(start=[0, 0, math.nan, 0, 0, 0]), cr.ConfigError, "start"),
+        (lambda d: d["motion"].update(durration=3), cr.ConfigError, "unknown field.*durration"),
+        (lambda d: d["motion"].update(duration=-1.0), cr.ConfigError, "duration: must be positive"),
+        (lambda d: d["motion"].update(control_period=0.0015), cr.ConfigError, "whole multiple"),
+        (lambda d: d["controller"].update(type="mpc"), cr.ConfigError, r"controller\.type"),
+        (lambda d: d["controller"].update(q_pos=[1, 2]), cr.ConfigError, r"controller\.q_pos"),
+        (lambda d: d["payload"].update(plant=-2.0), cr.ConfigError, "payload: must be non-neg"),
+        (lambda d: d["motion"].update(goal=[0, 0, 0.3, 0, 1.5708, 0]), cr.PoseError, "singular"),
+    ],
+)
+def test_bad_scenario_fields_are_named(edit, exc, match):
+    with pytest.raises(exc, match=match):
+        scenario_with(edit)
+
+
+def test_regulator_needs_six_cables():
+    robot = cr.load_robot("icasbot")
+    eight = robot.with_changes(
+        anchors=np.vstack([robot.anchors, robot.anchors[:2]]),
+        attachments=np.vstack([robot.attachments, 0.5 * robot.attachments[2:4]]),
+        drum_radius=np.full(8, 0.015),
+        drum_inertia=np.full(8, 8e-4),
+        viscous_friction=np.full(8, 0.01),
+        stall_torque=np.full(8, 0.75),
+        no_load_speed=np.full(8, 30.0),
+    )
+    assert eight.jacobian(eight.home_pose).shape == (8, 6)  # the model takes any n
+    sc = cr.load_scenario("sec31-qz50")
+    with pytest.raises(cr.ControllerError, match="needs exactly 6 cables.*has 8"):
+        sc.with_changes(robot=eight)
+
+
+def test_bad_arguments_to_model_functions():
+    robot = cr.load_robot("icasbot")
+    with pytest.raises(cr.ConfigError, match=r"X: expected shape \(6,\)"):
+        robot.jacobian([0, 0, 0.3])
+    with pytest.raises(cr.ConfigError, match="T: .*non-finite"):
+        robot.forward_dynamics(robot.home_pose, np.zeros(6), [np.nan] * 6)
+    with pytest.raises(cr.ConfigError, match="payload: must be non-negative"):
+        robot.static_tensions(robot.home_pose, payload=-1)
