@@ -86,7 +86,7 @@ def test_duplicate_cable_is_named():
 def test_malformed_toml_names_the_file(tmp_path):
     p = tmp_path / "broken.toml"
     p.write_text("name = \n")
-    with pytest.raises(cr.ConfigError, match="broken.toml: not valid TOML"):
+    with pytest.raises(cr.ConfigError, match=r"broken\.toml: not valid TOML"):
         cr.load_robot(p)
     with pytest.raises(cr.ConfigError, match="neither a bundled robot"):
         cr.load_robot("no-such-robot")
@@ -136,7 +136,7 @@ def test_regulator_needs_six_cables():
     )
     assert eight.jacobian(eight.home_pose).shape == (8, 6)  # the model takes any n
     sc = cr.load_scenario("sec31-qz50")
-    with pytest.raises(cr.ControllerError, match="needs exactly 6 cables.*has 8"):
+    with pytest.raises(cr.ControllerError, match=r"needs exactly 6 cables.*has 8"):
         sc.with_changes(robot=eight)
 
 
@@ -144,7 +144,7 @@ def test_bad_arguments_to_model_functions():
     robot = cr.load_robot("icasbot")
     with pytest.raises(cr.ConfigError, match=r"X: expected shape \(6,\)"):
         robot.jacobian([0, 0, 0.3])
-    with pytest.raises(cr.ConfigError, match="T: .*non-finite"):
+    with pytest.raises(cr.ConfigError, match=r"T: .*non-finite"):
         robot.forward_dynamics(robot.home_pose, np.zeros(6), [np.nan] * 6)
     with pytest.raises(cr.ConfigError, match="payload: must be non-negative"):
         robot.static_tensions(robot.home_pose, payload=-1)

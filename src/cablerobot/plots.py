@@ -6,8 +6,8 @@ Each function takes labelled results, draws one figure and writes it to ``path``
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
 _POSE_LABELS = ("x [m]", "y [m]", "z [m]", "ψ [rad]", "θ [rad]", "φ [rad]")
 
@@ -74,7 +74,7 @@ def plot_torques(runs, path, robot=None, title="Motor torques (paper Fig. 4 righ
         for i in range(n):
             ax.plot(r.t[sel], r.torques[sel, i], color=colors[i], label=f"τ{i + 1}")
             if robot is not None:
-                lo, hi = robot.torque_envelope(r.omega[sel])
+                _, hi = robot.torque_envelope(r.omega[sel])
                 ax.plot(r.t[sel], hi[:, i], color=colors[i], ls=":", lw=0.8)
         ax.set_title(label, fontsize=10)
         ax.set_xlabel("t [s]")

@@ -261,7 +261,8 @@ class Robot:
             return X
         raise PoseError(
             "q: forward kinematics did not converge "
-            f"(length residual {np.linalg.norm(res):.3e} m); the lengths may not be reachable, or the guess is too far"
+            f"(length residual {np.linalg.norm(res):.3e} m); "
+            "the lengths may not be reachable, or the guess is too far"
         )
 
     # -- dynamics ---------------------------------------------------------------------------
