@@ -13,18 +13,21 @@ def csv_columns(result):
 
     ``t``, the pose, its rate (``dx … dphi``), ``T1..Tn``, ``tau1..taun``, ``omega1..omegan``
     (drum speed, rad/s), then the cable lengths ``q1..qn``, the commanded tensions
-    ``Tcmd1..Tcmdn`` and any extension signals.
+    ``Tcmd1..Tcmdn``; with obstacles, per obstacle ``j``: ``clear_ee_oj``, ``clear_ci_oj``
+    (signed clearances [m]), ``active_ee_oj``, ``active_ci_oj`` (1 when that avoidance term
+    acted) and ``setpoint_{x,y,z}_oj`` (the end-effector's temporary set point, NaN if none).
     """
     n = result.tensions.shape[1]
     cols = ["t", *POSE_COLUMNS, *("d" + c for c in POSE_COLUMNS)]
     for prefix in ("T", "tau", "omega", "q", "Tcmd"):
         cols += [f"{prefix}{i + 1}" for i in range(n)]
-    for key, value in result.extra.items():
-        value = np.asarray(value)
-        if value.ndim == 1:
-            cols.append(key)
-        else:
-            cols += [f"{key}{j + 1}" for j in range(value.shape[1])]
+    m = result.avoidance["ee_clearance"].shape[1] if result.avoidance else 0
+    for j in range(1, m + 1):
+        cols.append(f"clear_ee_o{j}")
+        cols += [f"clear_c{i + 1}_o{j}" for i in range(n)]
+        cols.append(f"active_ee_o{j}")
+        cols += [f"active_c{i + 1}_o{j}" for i in range(n)]
+        cols += [f"setpoint_{c}_o{j}" for c in "xyz"]
     return cols
 
 
@@ -40,9 +43,16 @@ def result_table(result):
         result.lengths,
         result.tensions_cmd,
     ]
-    for value in result.extra.values():
-        value = np.asarray(value, dtype=float)
-        parts.append(value[:, None] if value.ndim == 1 else value)
+    a = result.avoidance
+    m = a["ee_clearance"].shape[1] if a else 0
+    for j in range(m):
+        parts += [
+            a["ee_clearance"][:, j, None],
+            a["cable_clearance"][:, j],
+            a["ee_active"][:, j, None],
+            a["cable_active"][:, j],
+            a["setpoints"][:, j],
+        ]
     return np.hstack(parts)
 
 

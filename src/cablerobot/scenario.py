@@ -4,8 +4,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .core.avoidance import clearances
 from .core.integrator import PLANT_MOTOR, PLANT_TENSION
 from .errors import ConfigError, ControllerError, PoseError
+from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
 from .regulator import LQRSettings, PDSettings
 from .robot import SINGULAR_RCOND, Robot, _rcond, check_pose
 from .validation import as_float
@@ -44,6 +46,12 @@ class Scenario:
         friction (see :mod:`cablerobot.core.integrator`).
     stop_on_slack : bool
         End the run at the first negative plant tension instead of recording and going on.
+    obstacles : tuple of Obstacle
+        Spheres monitored during the run (clearances are always logged).
+    avoidance : AvoidanceSettings, optional
+        The avoidance controller; None runs the plain regulator past the obstacles.
+    stop_on_collision : bool
+        End the run at the first non-positive clearance.
     name, title, description : str
         Identification; ``title`` cites the paper's section and tables.
     paper : dict
@@ -62,6 +70,9 @@ class Scenario:
     model_mass: float | None = None
     plant: str = "tension"
     stop_on_slack: bool = False
+    obstacles: tuple = ()
+    avoidance: AvoidanceSettings | None = None
+    stop_on_collision: bool = False
     name: str = "scenario"
     title: str = ""
     description: str = field(default="", repr=False)
@@ -104,6 +115,29 @@ class Scenario:
             )
         for label in ("start", "goal"):
             check_static_pose(self.robot, getattr(self, label), self.payload, label)
+        set_("obstacles", tuple(self.obstacles))
+        for j, ob in enumerate(self.obstacles):
+            if not isinstance(ob, Obstacle):
+                raise ConfigError(f"obstacles[{j}]: expected an Obstacle, got {ob!r}")
+        if self.avoidance is not None and not isinstance(self.avoidance, AvoidanceSettings):
+            raise ConfigError(f"avoidance: expected AvoidanceSettings, got {self.avoidance!r}")
+        if self.obstacles:
+            ee, cab = clearances(
+                self.start, 0.0, self.robot.anchors, self.robot.attachments,
+                self.packed_obstacles(), self.robot.ee_radius,
+            )  # fmt: skip
+            for j in range(len(self.obstacles)):
+                if ee[j] <= 0:
+                    raise PoseError(
+                        f"obstacle {j + 1}: overlaps the end-effector sphere at the start pose "
+                        f"(clearance {ee[j]:.4f} m)"
+                    )
+                if cab[j].min() <= 0:
+                    i = int(cab[j].argmin())
+                    raise PoseError(
+                        f"obstacle {j + 1}: overlaps cable {i + 1} at the start pose "
+                        f"(clearance {cab[j, i]:.4f} m)"
+                    )
 
     @property
     def n_steps(self):
@@ -119,6 +153,16 @@ class Scenario:
     def ctrl_every(self):
         """Controller period in integration steps."""
         return round(self.hold / self.dt)
+
+    def packed_obstacles(self):
+        """The core's obstacle tuple."""
+        return pack_obstacles(self.obstacles)
+
+    def packed_avoidance(self, enabled=True):
+        """The core's avoidance tuple (all terms off without settings or when not enabled)."""
+        if self.avoidance is None:
+            return no_avoidance(self.robot.ee_radius)
+        return self.avoidance.pack(self.robot.ee_radius, enabled)
 
     def with_changes(self, **changes):
         """A copy with some fields replaced (checked again)."""

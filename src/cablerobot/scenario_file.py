@@ -23,6 +23,21 @@ Layout (see ``data/scenarios/`` for the bundled paper cases)::
     [simulation]
     plant = "tension"                     # or "motor" (drum dynamics driven by torques)
     stop_on_slack = false
+    stop_on_collision = false
+    [[obstacle]]                          # any number; a sphere that is
+    radius = 0.025                        #   [m]
+    center = [x, y, z]                    #   static, or with velocity = [vx, vy, vz] (Eq. 22),
+    # waypoints = [[t, x, y, z], ...]     #   or moving piecewise-linearly through timed points
+    [avoidance]                           # the adaptive avoidance controller (Eq. 8-17)
+    enabled = true
+    safety_radius = 0.2                   # RR [m]
+    alpha = 50.0                          # alpha(d) = alpha * d
+    alpha_cable = 50.0                    # optional, default alpha
+    q_pos = 10.0                          # Q_o (one number or six)
+    q_vel = 1.0
+    r = 1.0                               # R_o
+    end_effector = true
+    cables = true
     [paper]                               # the paper's reported values, for comparison only
     final_pose = [...]
 """
@@ -30,6 +45,7 @@ Layout (see ``data/scenarios/`` for the bundled paper cases)::
 from pathlib import Path
 
 from .errors import ConfigError
+from .obstacles import AvoidanceSettings, Obstacle
 from .presets import resolve
 from .regulator import LQRSettings, PDSettings
 from .robot_file import load_robot
@@ -94,17 +110,68 @@ def scenario_from_dict(data, where="scenario", base="."):
         regulator=regulator_from_table(controller),
         plant=sim.string("plant", "tension", choices={"tension", "motor"}),
         stop_on_slack=sim.boolean("stop_on_slack", False),
+        stop_on_collision=sim.boolean("stop_on_collision", False),
         paper=paper,
     )
-    extra = _extensions(top, kwargs)
+    kwargs["obstacles"] = tuple(_obstacle(t, j) for j, t in enumerate(top.tables("obstacle")))
+    kwargs["avoidance"] = _avoidance(top)
     for t in (top, motion, payload, controller, sim):
         t.finish()
     try:
-        return Scenario(**kwargs, **extra)
+        return Scenario(**kwargs)
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from exc
 
 
-def _extensions(top, kwargs):
-    """Fields added by later capabilities (obstacles, avoidance); none yet."""
-    return {}
+def _obstacle(t, j):
+    """One ``[[obstacle]]`` table → :class:`Obstacle`."""
+    name = t.string("name", str(j + 1))
+    radius = t.get("radius")
+    try:
+        if t.has("waypoints"):
+            if t.has("center"):
+                raise ConfigError("give either center (with an optional velocity) or waypoints")
+            wp = t.get("waypoints")
+            try:
+                rows = [[float(v) for v in row] for row in wp]
+            except (TypeError, ValueError) as exc:
+                raise ConfigError(f"waypoints: expected rows [t, x, y, z], got {wp!r}") from exc
+            if not rows or any(len(r) != 4 for r in rows):
+                raise ConfigError(f"waypoints: expected rows [t, x, y, z], got {wp!r}")
+            times = [r[0] for r in rows]
+            ob = Obstacle.path(times, [r[1:] for r in rows], radius, name=name)
+        else:
+            ob = Obstacle.moving(
+                t.get("center"), t.get("velocity", [0.0, 0.0, 0.0]), radius,
+                t0=t.get("t0", 0.0), name=name,
+            )  # fmt: skip
+    except ConfigError as exc:
+        raise ConfigError(f"{t.name()}: {exc}") from exc
+    t.finish()
+    return ob
+
+
+def _avoidance(top):
+    """The ``[avoidance]`` table → :class:`AvoidanceSettings` (None if absent or disabled)."""
+    if not top.has("avoidance"):
+        return None
+    t = top.table("avoidance")
+    enabled = t.boolean("enabled", True)
+    try:
+        settings = AvoidanceSettings(
+            safety_radius=t.get("safety_radius"),
+            alpha=t.get("alpha"),
+            alpha_cable=t.get("alpha_cable", None),
+            weights=LQRSettings(q_pos=t.get("q_pos"), q_vel=t.get("q_vel", 1.0), r=t.get("r", 1.0)),
+            end_effector=t.boolean("end_effector", True),
+            cables=t.boolean("cables", True),
+            t_min=t.get("t_min", 0.05),
+            d_floor=t.get("d_floor", 0.01),
+            law=t.string("law", "guarded", choices={"guarded", "paper"}),
+            margin=t.get("margin", 0.03),
+            brake_limit=t.get("brake_limit", 10.0),
+        )
+    except ConfigError as exc:
+        raise ConfigError(f"{t.name()}: {exc}") from exc
+    t.finish()
+    return settings if enabled else None

@@ -24,6 +24,7 @@ _STATUS = {
     ),
     integrator.STATUS_PLANT_SINGULAR: ("singular", "the plant's inertia matrix became singular"),
     integrator.STATUS_SLACK_STOP: ("slack", "stopped at the first negative cable tension"),
+    integrator.STATUS_COLLISION: ("collision", "stopped at the first collision (clearance ≤ 0)"),
     integrator.STATUS_PITCH_SINGULAR: (
         "singular",
         "the pitch θ reached ±π/2, the Euler-rate singularity of P (Eq. (1))",
@@ -53,8 +54,11 @@ class Result:
         Drum speeds ``β̇`` [rad/s].
     summary : dict
         See :func:`summarize`.
-    extra : dict
-        Further signals from extensions (e.g. obstacle clearances), each with ``k`` rows.
+    avoidance : dict
+        Obstacle signals, each with ``k`` rows: ``ee_clearance`` (k, m) and ``cable_clearance``
+        (k, m, n) signed clearances [m]; ``ee_active`` (k, m) and ``cable_active`` (k, m, n),
+        1 where that avoidance term acted; ``setpoints`` (k, m, 3) the end-effector's
+        temporary set points (NaN when inactive). Empty arrays without obstacles.
     """
 
     t: np.ndarray
@@ -67,7 +71,7 @@ class Result:
     torques: np.ndarray
     omega: np.ndarray
     summary: dict
-    extra: dict = field(default_factory=dict)
+    avoidance: dict = field(default_factory=dict)
 
     @property
     def ok(self):
@@ -75,7 +79,7 @@ class Result:
         return self.summary["status"] == "ok"
 
 
-def simulate(scenario, *, payload=None, model_payload=None, warn=True):
+def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn=True):
     """Simulate a scenario.
 
     Parameters
@@ -86,6 +90,9 @@ def simulate(scenario, *, payload=None, model_payload=None, warn=True):
     model_payload : float, optional
         Override the controller's assumed payload [kg]; by default it follows ``payload`` when
         that is given and the scenario's controller knows its load.
+    avoidance : bool
+        False runs the plain regulator even if the scenario has avoidance settings (the
+        obstacles are still monitored).
     warn : bool
         Issue a :class:`SlackCableWarning` when a tension goes negative.
 
@@ -107,14 +114,18 @@ def simulate(scenario, *, payload=None, model_payload=None, warn=True):
     plant = sc.robot.model(sc.payload)
     model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
     K = sc.regulator.gain()
-    status, k_end, logs = integrator.run_closed_loop(
+    status, k_end, logs, obs_logs = integrator.run_closed_loop(
         sc.start, np.zeros(6), sc.n_steps, sc.dt, sc.ctrl_every, plant, model_hat,
-        PLANTS[sc.plant], sc.goal, K, sc.stop_on_slack,
+        PLANTS[sc.plant], sc.goal, K, sc.packed_obstacles(), sc.packed_avoidance(avoidance),
+        sc.stop_on_slack, sc.stop_on_collision,
     )  # fmt: skip
     m = k_end + 1
     LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (a[:m].copy() for a in logs)
+    keys = ("ee_clearance", "cable_clearance", "ee_active", "cable_active", "setpoints")
+    avo = {key: a[:m].copy() for key, a in zip(keys, obs_logs, strict=True)}
     t = np.arange(m) * sc.dt
     summary = summarize(sc, t, LX, LV, LA, LT, LTc, Ltau, Lw, status)
+    summary["obstacles"] = summarize_obstacles(sc, t, avo, avoidance)
     if warn and summary["slack"]["plant"]["samples"] + summary["slack"]["commanded"]["samples"]:
         s = summary["slack"]
         first = s["plant"]["first_time"] if s["plant"]["samples"] else s["commanded"]["first_time"]
@@ -124,7 +135,44 @@ def simulate(scenario, *, payload=None, model_payload=None, warn=True):
             SlackCableWarning,
             stacklevel=2,
         )
-    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary)
+    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary, avo)
+
+
+def summarize_obstacles(sc, t, avo, avoidance_on):
+    """Minimum clearances, collisions and avoidance activity of a run (empty without obstacles)."""
+    if not sc.obstacles:
+        return {}
+    ee, cab = avo["ee_clearance"], avo["cable_clearance"]
+    je = np.unravel_index(np.argmin(ee), ee.shape)
+    jc = np.unravel_index(np.argmin(cab), cab.shape)
+    hit = (ee <= 0).any(axis=1) | (cab <= 0).any(axis=(1, 2))
+    first = int(np.argmax(hit)) if hit.any() else None
+    what = None
+    if first is not None:
+        if (ee[first] <= 0).any():
+            what = f"end-effector with obstacle {int(np.argmin(ee[first])) + 1}"
+        else:
+            j, i = np.unravel_index(np.argmin(cab[first]), cab[first].shape)
+            what = f"cable {i + 1} with obstacle {j + 1}"
+    dt = sc.dt
+    on = avoidance_on and sc.avoidance is not None
+    return {
+        "avoidance": "on" if on else "off",
+        "min_ee_clearance": float(ee[je]),
+        "min_ee_clearance_obstacle": int(je[1]) + 1,
+        "min_ee_clearance_time": float(t[je[0]]),
+        "min_cable_clearance": float(cab[jc]),
+        "min_cable_clearance_cable": int(jc[2]) + 1,
+        "min_cable_clearance_obstacle": int(jc[1]) + 1,
+        "min_cable_clearance_time": float(t[jc[0]]),
+        "min_clearance": float(min(ee[je], cab[jc])),
+        "collided": bool(hit.any()),
+        "first_collision_time": None if first is None else float(t[first]),
+        "first_collision": what,
+        "ee_avoidance_time": float(avo["ee_active"].any(axis=1).sum() * dt),
+        "cable_avoidance_time": float(avo["cable_active"].any(axis=(1, 2)).sum() * dt),
+        "cables_avoiding": (np.flatnonzero(avo["cable_active"].any(axis=(0, 1))) + 1).tolist(),
+    }
 
 
 def _first_negative(t, T):

@@ -18,7 +18,8 @@ fourth-order Runge–Kutta scheme at step ``dt``.
 import numpy as np
 from numba import njit
 
-from .control import feedback_linearization, regulator_input
+from .avoidance import avoidance_input, clearances
+from .control import feedback_linearization
 from .dynamics import forward_dynamics
 from .kinematics import cable_state
 from .linalg import matvec
@@ -34,6 +35,7 @@ STATUS_CONTROLLER_SINGULAR = 2
 STATUS_PLANT_SINGULAR = 3
 STATUS_SLACK_STOP = 4
 STATUS_PITCH_SINGULAR = 5
+STATUS_COLLISION = 6
 #: |θ| at which the run stops: P of Eq. (1) is singular at ±π/2 [rad]
 PITCH_STOP = np.pi / 2 - 1e-3
 
@@ -94,8 +96,9 @@ def _all_finite(x):
 
 @njit(cache=True)
 def run_closed_loop(
-    X0, Xd0, n_steps, dt, ctrl_every, plant, model_hat, plant_kind, X_goal, K, stop_on_slack
-):
+    X0, Xd0, n_steps, dt, ctrl_every, plant, model_hat, plant_kind, X_goal, K,
+    obstacles, avoid, stop_on_slack, stop_on_collision,
+):  # fmt: skip
     """Simulate the regulated robot from ``(X0, Ẋ0)`` for ``n_steps`` steps of ``dt``.
 
     Parameters
@@ -116,8 +119,13 @@ def run_closed_loop(
         Set point.
     K : ndarray, shape (6, 12)
         Regulator gain.
+    obstacles, avoid : tuple
+        Obstacles and avoidance settings (see :mod:`cablerobot.core.avoidance`); with no
+        obstacles or avoidance switched off the command is the plain regulator of Eq. (5).
     stop_on_slack : bool
         Stop at the first sample where the plant's cable tension is negative.
+    stop_on_collision : bool
+        Stop at the first sample where a clearance is ≤ 0.
 
     Returns
     -------
@@ -128,6 +136,9 @@ def run_closed_loop(
     logs : tuple of ndarray
         ``(X, Xd, Xdd, q, T, T_cmd, tau, omega)``, each with ``n_steps + 1`` rows; rows past
         ``k_end`` are unset.
+    obstacle_logs : tuple of ndarray
+        ``(ee_clearance (·, m), cable_clearance (·, m, n), ee_active (·, m),
+        cable_active (·, m, n), setpoints (·, m, 3))`` for the same rows.
     """
     n = plant[0].shape[0]
     m = n_steps + 1
@@ -139,6 +150,16 @@ def run_closed_loop(
     LTc = np.empty((m, n))
     Ltau = np.empty((m, n))
     Lw = np.empty((m, n))
+    n_obs = obstacles[0].shape[0]
+    Lce = np.empty((m, n_obs))
+    Lcc = np.empty((m, n_obs, n))
+    Lae = np.zeros((m, n_obs))
+    Lac = np.zeros((m, n_obs, n))
+    Lsp = np.full((m, n_obs, 3), np.nan)
+    ee_act = np.zeros(n_obs)
+    cab_act = np.zeros((n_obs, n))
+    setp = np.full((n_obs, 3), np.nan)
+    r_ee = avoid[7]
     r = plant[5]
     X = X0.copy()
     Xd = Xd0.copy()
@@ -148,7 +169,9 @@ def run_closed_loop(
     k = 0
     while True:
         if k % ctrl_every == 0:
-            u = regulator_input(X, Xd, X_goal, K)
+            u, ee_act, cab_act, setp = avoidance_input(
+                k * dt, X, Xd, X0, X_goal, K, model_hat[0], model_hat[1], obstacles, avoid
+            )
             Tc, tau, okc = feedback_linearization(X, Xd, u, model_hat)
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
@@ -176,6 +199,15 @@ def run_closed_loop(
         else:
             Ltau[k] = tau
         Lw[k] = omega
+        ce, cc = clearances(X, k * dt, plant[0], plant[1], obstacles, r_ee)
+        Lce[k] = ce
+        Lcc[k] = cc
+        Lae[k] = ee_act
+        Lac[k] = cab_act
+        Lsp[k] = setp
+        if stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
+            status = STATUS_COLLISION
+            break
         if stop_on_slack and T.min() < 0.0:
             status = STATUS_SLACK_STOP
             break
@@ -192,4 +224,4 @@ def run_closed_loop(
             k -= 1
             status = STATUS_PITCH_SINGULAR
             break
-    return status, k, (LX, LV, LA, Lq, LT, LTc, Ltau, Lw)
+    return status, k, (LX, LV, LA, Lq, LT, LTc, Ltau, Lw), (Lce, Lcc, Lae, Lac, Lsp)

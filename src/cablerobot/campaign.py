@@ -1,0 +1,144 @@
+"""Randomised obstacle-avoidance campaign on ICaSbot (issue: success rate of the avoidance law).
+
+Each case draws a start and a goal in the robot's workspace, and one obstacle on or near the
+straight segment between them whose safety sphere is clear of both ends: static, or crossing the
+segment at constant speed at about the time the unobstructed run would pass there. A case
+succeeds when the run ends with no collision of the end-effector sphere or any cable
+(clearance > 0 throughout) and a final position error below 1 cm.
+
+The controller's model knows the load exactly, so the final error measures the avoidance law,
+not the steady-state sag that a payload mismatch leaves (Section 3.1).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import CableRobotError
+from .obstacles import AvoidanceSettings, Obstacle
+from .parallel import pmap
+from .regulator import LQRSettings
+from .robot_file import load_robot
+from .scenario import Scenario
+from .simulation import simulate
+
+#: workspace box of the draws (z down, below the base) [m]
+BOX_XY = 0.15
+BOX_Z = (0.22, 0.6)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One random case (plain data, picklable)."""
+
+    index: int
+    start: tuple
+    goal: tuple
+    center: tuple
+    velocity: tuple
+    offset: float
+    moving: bool
+
+
+def base_scenario(robot=None, duration=12.0, law="guarded"):
+    """The campaign's controller: Table II gains, known load of 1 kg, guarded or paper law."""
+    robot = robot or load_robot("icasbot")
+    return Scenario(
+        robot=robot,
+        start=[0.05, 0.0, 0.45, 0, 0, 0],
+        goal=[0.0, 0.0, 0.3, 0, 0, 0],
+        duration=duration,
+        regulator=LQRSettings(q_pos=[1, 1, 50, 1, 1, 1], q_vel=1.0, r=[1, 1, 0.1, 1, 1, 1]),
+        payload=1.0,
+        avoidance=AvoidanceSettings(
+            safety_radius=0.2, alpha=5.0, weights=LQRSettings(10.0, 1.0, 1.0), law=law
+        ),
+        name="campaign",
+    )
+
+
+def _segment_time(r, point):
+    """Time at which the unobstructed run passes closest to ``point``."""
+    k = int(np.argmin(np.linalg.norm(r.X[:, :3] - point, axis=1)))
+    return float(r.t[k])
+
+
+def draw_cases(n, seed=20261213, base=None, radius=0.025):
+    """Draw ``n`` cases; half static, half moving; a fifth exactly on the segment.
+
+    Draws whose poses are not statically feasible, or whose obstacle would touch the robot at
+    the start, are redrawn (with the same generator, so the set is reproducible).
+    """
+    rng = np.random.default_rng(seed)
+    base = base or base_scenario()
+    RR = base.avoidance.safety_radius
+    cases = []
+    while len(cases) < n:
+        i = len(cases)
+        a = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
+        b = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
+        seg = b - a
+        L = np.linalg.norm(seg)
+        if L < 2 * RR + 0.05:
+            continue
+        s = rng.uniform(RR / L + 0.02, 1 - RR / L - 0.02)
+        on = a + s * seg
+        perp = np.cross(seg, rng.normal(size=3))
+        perp /= np.linalg.norm(perp)
+        offset = 0.0 if i % 5 == 0 else rng.uniform(0.0, 0.06)
+        moving = i % 2 == 1
+        center = on + offset * perp
+        velocity = np.zeros(3)
+        try:
+            sc = base.with_changes(start=[*a, 0, 0, 0], goal=[*b, 0, 0, 0], obstacles=())
+            if moving:
+                free = simulate(sc, avoidance=False, warn=False)
+                tc = _segment_time(free, center)
+                speed = rng.uniform(0.05, 0.3)
+                direction = np.cross(seg, rng.normal(size=3))
+                velocity = speed * direction / np.linalg.norm(direction)
+                center = center - tc * velocity
+            ob = Obstacle.moving(center, velocity, radius)
+            sc.with_changes(obstacles=(ob,))  # validates the start pose against the obstacle
+        except CableRobotError:
+            continue
+        if np.linalg.norm(center + 0 * velocity - a) < RR or np.linalg.norm(on - b) < RR:
+            continue
+        cases.append(Case(i, tuple(a), tuple(b), tuple(center), tuple(velocity), offset, moving))
+    return cases
+
+
+def run_case(args):
+    """Run one case with and without avoidance; returns a plain dict."""
+    case, law, alpha, margin = args
+    base = base_scenario(law=law)
+    av = base.avoidance
+    from dataclasses import replace
+
+    sc = base.with_changes(
+        start=[*case.start, 0, 0, 0],
+        goal=[*case.goal, 0, 0, 0],
+        obstacles=(Obstacle.moving(case.center, case.velocity, 0.025),),
+        avoidance=replace(av, alpha=alpha, margin=margin),
+    )
+    r = simulate(sc, warn=False)
+    o = r.summary["obstacles"]
+    err = r.summary["final_position_error_norm"]
+    return {
+        "index": case.index,
+        "moving": case.moving,
+        "offset": case.offset,
+        "status": r.summary["status"],
+        "min_ee_clearance": o["min_ee_clearance"],
+        "min_cable_clearance": o["min_cable_clearance"],
+        "collided": o["collided"],
+        "first_collision": o["first_collision"],
+        "final_error": err,
+        "min_tension": r.summary["min_tension"],
+        "success": bool(r.ok and not o["collided"] and err < 0.01),
+    }
+
+
+def run_campaign(cases, law="guarded", alpha=5.0, margin=0.03, n_workers=None):
+    """Run every case (over the cores); returns the list of per-case dicts."""
+    return pmap(run_case, [(c, law, alpha, margin) for c in cases], n_workers, chunksize=4)

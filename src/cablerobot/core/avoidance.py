@@ -1,0 +1,456 @@
+"""Online adaptive obstacle avoidance, Eq. (8)–(17) and (22), for the end-effector and cables.
+
+Obstacles are spheres whose centres follow piecewise-linear paths, passed as a tuple::
+
+    obstacles = (radius, wp_start, wp_t, wp_p, v_after)
+
+``radius`` (m,) [m]; obstacle ``j`` owns waypoints ``wp_start[j] … wp_start[j+1]−1`` of the
+times ``wp_t`` (K,) [s] and centres ``wp_p`` (K, 3) [m]; before its first waypoint it rests
+there, after its last it moves on at ``v_after[j]`` (3,) [m/s]. A static obstacle is one
+waypoint with zero velocity, the moving obstacle of Eq. (22) one waypoint at t = 0 with a
+velocity.
+
+The avoidance settings are a tuple::
+
+    avoid = (ee_on, cables_on, RR, c_alpha, c_alpha_cable, t_min, d_floor, r_ee, K_o, law, margin,
+             a_max)
+
+``RR`` safety-sphere radius [m], ``α(d) = c_alpha·d`` (Eq. (9)) and ``α_c(d) = c_alpha_cable·d``
+(Eq. (14)) with ``d`` the centre distance [m], ``t_min`` the smallest cable parameter for the
+lever rule (Eq. (15)), ``d_floor`` the distance below which Eq. (17)'s gain stops growing [m],
+``r_ee`` the end-effector sphere [m], ``K_o`` (6, 12) the LQR gain of the temporary set point,
+``law`` one of ``LAW_PAPER`` / ``LAW_GUARDED``, ``margin`` the clearance the guarded law keeps
+its temporary set points at [m] and ``a_max`` the guarded law's largest braking acceleration
+[m/s²].
+
+Two laws share Eq. (8)–(17):
+
+``LAW_PAPER``
+    The paper as read by the notes: inside ``RR`` every term acts, the end-effector's tangent is
+    ``V1 × V2`` with ``V1 = X₀ − X_e``, every cable within ``RR`` adds its lever-rule term.
+``LAW_GUARDED``
+    The same signals with four changes that make the law safe where the paper's is not:
+    (1) the tangent is the goal direction's component perpendicular to ``V2`` (the shortest way
+    round; the paper's ``V1 × V2`` chain only where the goal lies behind the obstacle), and the
+    cable's ``±V3c`` takes the goal's side; (2) a term acts only while the obstacle is ahead of the
+    end-effector (towards the goal) or closing in on it, so the end-effector does not orbit an
+    obstacle it has passed; (3) a temporary set point inside the obstacle's sphere grown by
+    ``r_ee + margin`` (cable: ``margin``) is moved radially onto it, and Eq. (17) measures its
+    distances from that standoff sphere rather than from the obstacle's centre, so the main signal
+    has faded out at the standoff, not only at the centre: when the goal itself is blocked the
+    end-effector settles outside instead of being drawn in; (4) a cable's term acts only where the
+    cable, not the end-effector sphere, is the nearer part, so the two do not double.
+"""
+
+import numpy as np
+from numba import njit
+
+from .linalg import matvec
+from .rotation import rotation_matrix
+
+#: sin of the angle between V1 and V2 below which V1 × V2 is treated as degenerate
+DEGENERATE_SIN = 1e-6
+LAW_PAPER = 0
+LAW_GUARDED = 1
+
+
+@njit(cache=True)
+def obstacle_center(obstacles, j, t):
+    """Centre [m] and velocity [m/s] of obstacle ``j`` at time ``t`` (world frame)."""
+    wp_start, wp_t, wp_p, v_after = obstacles[1], obstacles[2], obstacles[3], obstacles[4]
+    a, b = wp_start[j], wp_start[j + 1]
+    c = np.empty(3)
+    v = np.zeros(3)
+    if t <= wp_t[a]:
+        c[:] = wp_p[a]
+        if b - a == 1 and t == wp_t[a]:
+            v[:] = v_after[j]
+        return c, v
+    for k in range(a, b - 1):
+        if t <= wp_t[k + 1]:
+            h = wp_t[k + 1] - wp_t[k]
+            s = (t - wp_t[k]) / h
+            for i in range(3):
+                c[i] = wp_p[k, i] + s * (wp_p[k + 1, i] - wp_p[k, i])
+                v[i] = (wp_p[k + 1, i] - wp_p[k, i]) / h
+            return c, v
+    dt = t - wp_t[b - 1]
+    for i in range(3):
+        c[i] = wp_p[b - 1, i] + dt * v_after[j, i]
+        v[i] = v_after[j, i]
+    return c, v
+
+
+@njit(cache=True)
+def _norm(v):
+    return np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+
+@njit(cache=True)
+def _cross(a, b):
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+@njit(cache=True)
+def tangent_direction(V1, V2, V1_fallback):
+    """Unit tangent ``V3/‖V3‖`` with ``V3 = V1 × V2`` (Eq. (8)), never dividing by zero.
+
+    Parameters
+    ----------
+    V1 : ndarray, shape (3,)
+        Primary first vector (Eq. (8): start point minus end-effector).
+    V2 : ndarray, shape (3,)
+        End-effector to obstacle.
+    V1_fallback : ndarray, shape (3,)
+        Used when ``V1 × V2`` vanishes (``V1 = 0`` at the start, or start, end-effector and
+        obstacle collinear): end-effector minus goal, which points back along the path like
+        ``V1``, so the tangent keeps its sense when the primary becomes usable.
+
+    Returns
+    -------
+    n : ndarray, shape (3,)
+        Unit vector perpendicular to ``V2`` (any unit vector if ``V2 = 0``).
+    case : int
+        0 primary, 1 fallback ``V1_fallback × V2``, 2 ``V2 × ẑ``, 3 ``V2 × x̂``, 4 ``V2 = 0``.
+    """
+    n2 = _norm(V2)
+    if n2 == 0.0:
+        return np.array([1.0, 0.0, 0.0]), 4
+    for case in range(4):
+        if case == 0:
+            a = V1
+        elif case == 1:
+            a = V1_fallback
+        elif case == 2:
+            a = np.array([0.0, 0.0, -1.0])  # V2 × ẑ = −ẑ × V2
+        else:
+            a = np.array([-1.0, 0.0, 0.0])
+        V3 = _cross(a, V2)
+        n3 = _norm(V3)
+        na = _norm(a)
+        if na > 0.0 and n3 > DEGENERATE_SIN * na * n2:
+            return V3 / n3, case
+    return np.array([1.0, 0.0, 0.0]), 4  # unreachable: x̂ and ẑ cannot both be parallel to V2
+
+
+@njit(cache=True)
+def adaptive_gains(d_ie, d_oe, RR, d_floor, rho=0.0):
+    """Adaptive gains of Eq. (17): ``k_o`` on the avoidance signal, ``k_e`` on the main one.
+
+    With distances measured from a standoff sphere of radius ``rho`` (the paper: ``rho = 0``,
+    distances from the obstacle's centre), ``s = (d_oe − rho)/(RR − rho)``::
+
+        k_o = √(d_ie / (4 d)) · (1 − s),   k_e = max(s, 0),   d = max(d_oe − rho, d_floor)
+
+    inside the safety sphere (``d_oe < RR``); ``k_o = 0``, ``k_e = 1`` outside. Both are
+    continuous at ``d_oe = RR``; ``k_o`` is bounded by the floor ``d_floor``. With ``rho = 0``
+    this is ``k_o = √(d_ie/(4 d_oe))·(RR − d_oe)/RR``, ``k_e = d_oe/RR``.
+
+    Parameters
+    ----------
+    d_ie : float
+        Distance from the start point to the end-effector [m].
+    d_oe : float
+        Distance from the obstacle's centre to the end-effector's (or to the cable) [m].
+    RR : float
+        Safety-sphere radius [m].
+    d_floor : float
+        Smallest distance used in ``k_o`` [m].
+    rho : float
+        Standoff radius at which the main signal has faded out [m], ``< RR``.
+    """
+    if d_oe >= RR:
+        return 0.0, 1.0
+    s = (d_oe - rho) / (RR - rho)
+    d = max(d_oe - rho, d_floor)
+    return np.sqrt(d_ie / (4.0 * d)) * (1.0 - min(s, 1.0)), max(s, 0.0)
+
+
+@njit(cache=True)
+def segment_projection(X1, X2, Xo):
+    """Projection of ``Xo`` on the line ``X1 → X2`` (Eq. (12)).
+
+    Returns
+    -------
+    t : float
+        ``(Xo − X1)·(X2 − X1)/‖X2 − X1‖²`` (0 at ``X1``, 1 at ``X2``).
+    Xm : ndarray, shape (3,)
+        ``X1 + t (X2 − X1)``.
+    dist : float
+        Distance from ``Xo`` to the *segment* (``t`` clamped to [0, 1]) [m].
+    """
+    d = X2 - X1
+    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    t = (
+        0.0
+        if dd == 0.0
+        else ((Xo[0] - X1[0]) * d[0] + (Xo[1] - X1[1]) * d[1] + (Xo[2] - X1[2]) * d[2]) / dd
+    )
+    Xm = X1 + t * d
+    tc = min(max(t, 0.0), 1.0)
+    return t, Xm, _norm(Xo - (X1 + tc * d))
+
+
+@njit(cache=True)
+def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min):
+    """End-effector set-point shift that moves cable ``X1 → X2`` around the obstacle.
+
+    Eq. (13)–(16): ``V1c = Xo − Xm``, ``V2c = X1 − Xm``, ``δ = α_c(d)·V3c/‖V3c‖`` with
+    ``V3c = V1c × V2c`` and ``d = ‖Xo − Xm‖``; by the lever rule about the fixed anchor ``X1``
+    the attachment (and with it the end-effector set point) moves by ``δ / t``.
+
+    Returns
+    -------
+    shift : ndarray, shape (3,)
+        Set-point shift [m] (zero when not applicable).
+    ok : bool
+        False when ``t ∉ [t_min, 1]`` (the obstacle projects beyond the cable's ends or too
+        close to the anchor for the lever rule), or the obstacle lies on the cable line.
+    """
+    t, Xm, _ = segment_projection(X1, X2, Xo)
+    if t < t_min or t > 1.0:
+        return np.zeros(3), False
+    V1c = Xo - Xm
+    V2c = X1 - Xm
+    d = _norm(V1c)
+    V3c = _cross(V1c, V2c)
+    n3 = _norm(V3c)
+    if n3 <= DEGENERATE_SIN * d * _norm(V2c) or n3 == 0.0:
+        return np.zeros(3), False
+    return (c_alpha * d / t) * V3c / n3, True
+
+
+@njit(cache=True)
+def clearances(X, t, anchors, attachments, obstacles, r_ee):
+    """Signed clearances of the end-effector sphere and of every cable to every obstacle.
+
+    Returns
+    -------
+    ee : ndarray, shape (m,)
+        ``‖p − Xo‖ − r_ee − r_o`` [m] (≤ 0: collision).
+    cab : ndarray, shape (m, n)
+        Distance from the obstacle centre to the cable segment minus ``r_o`` [m].
+    """
+    radius = obstacles[0]
+    m = radius.shape[0]
+    n = anchors.shape[0]
+    R = rotation_matrix(X[3:6])
+    ee = np.empty(m)
+    cab = np.empty((m, n))
+    p = X[0:3]
+    for j in range(m):
+        c, _ = obstacle_center(obstacles, j, t)
+        ee[j] = _norm(p - c) - r_ee - radius[j]
+        for i in range(n):
+            X2 = p + matvec(R, attachments[i])
+            _, _, dist = segment_projection(anchors[i], X2, c)
+            cab[j, i] = dist - radius[j]
+    return ee, cab
+
+
+@njit(cache=True)
+def _perp_unit(a, e2, tol):
+    """Unit component of ``a`` perpendicular to the unit ``e2``, and whether it is usable."""
+    perp = a - np.dot(a, e2) * e2
+    npp = _norm(perp)
+    na = _norm(a)
+    if na > 0.0 and npp > tol * na:
+        return perp / npp, True
+    return perp, False
+
+
+@njit(cache=True)
+def slide_direction(V2, to_anchors, to_goal, V1, V1_fallback):
+    """Guarded law's tangent: towards the anchors' side of the obstacle, else the goal's.
+
+    A suspended robot's cables fill the cone between the platform and the anchors, so passing
+    the obstacle on the anchors' side leaves it below the platform, clear of every cable. The
+    tangent is the component of the direction to the anchors' centroid perpendicular to ``V2``;
+    where the obstacle lies (nearly) on that line, the goal direction's perpendicular component
+    (the shortest way round); where that too is degenerate, the paper's ``V1 × V2`` chain.
+    """
+    n2 = _norm(V2)
+    if n2 == 0.0:
+        return np.array([1.0, 0.0, 0.0])
+    e2 = V2 / n2
+    up, ok = _perp_unit(to_anchors, e2, 0.2)
+    if ok:
+        return up
+    side, ok = _perp_unit(to_goal, e2, 1e-3)
+    if ok:
+        return side
+    n3, _ = tangent_direction(V1, V2, V1_fallback)
+    return n3
+
+
+@njit(cache=True)
+def keep_outside(center, point, radius):
+    """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
+    d = point - center
+    nd = _norm(d)
+    if nd >= radius:
+        return point
+    if nd == 0.0:
+        return point  # no direction to push along; the caller's tangent already moved it
+    return center + (radius / nd) * d
+
+
+@njit(cache=True)
+def _lqr_term(K_o, X, Xd, target):
+    e = np.empty(12)
+    for k in range(6):
+        e[k] = X[k] - target[k]
+        e[6 + k] = Xd[k]
+    return -matvec(K_o, e)
+
+
+@njit(cache=True)
+def guard_threat(u, v_rel, e_hat, lam, k_e, gap, a_max):
+    """Guarded law: limit the approach of one threat along ``e_hat`` (modifies ``u`` in place).
+
+    The main signal's component towards the threat is weighted by ``k_e`` (Eq. (17)'s gain,
+    applied to the approach only, so the tangential part still carries the end-effector on
+    towards the goal), and a closing speed ``v_c`` is braked with ``v_c² / (2 gap)``, the
+    deceleration that stops it at the standoff; both act through the lever factor ``lam``
+    (the threat point moves ``lam`` times the end-effector's translation).
+
+    Parameters
+    ----------
+    u : ndarray, shape (6,)
+        Main regulator input; its translational part is modified.
+    v_rel : float
+        Closing speed of the threat point towards the obstacle [m/s] (positive: closing).
+    e_hat : ndarray, shape (3,)
+        Unit direction from the threat point to the obstacle.
+    lam : float
+        Lever factor, in (0, 1].
+    k_e : float
+        Eq. (17)'s main-signal gain for this threat.
+    gap : float
+        Distance left to the standoff [m] (floored by the caller).
+    a_max : float
+        Largest braking acceleration of the end-effector [m/s²].
+    """
+    a_in = u[0] * e_hat[0] + u[1] * e_hat[1] + u[2] * e_hat[2]
+    if a_in > 0.0:
+        for k in range(3):
+            u[k] -= (1.0 - k_e) * a_in * e_hat[k]
+    if v_rel > 0.0:
+        brake = min(v_rel * v_rel / (2.0 * gap) / lam, a_max)
+        for k in range(3):
+            u[k] -= brake * e_hat[k]
+
+
+@njit(cache=True)
+def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacles, avoid):
+    """Combined regulator input: main set point plus every active avoidance term (Eq. (11), (17)).
+
+    Outside every safety sphere this is ``u* = −K [X − X_f; Ẋ]`` (Eq. (5)). Each threat
+    (the end-effector, or a cable, within ``RR`` of an obstacle) contributes
+    ``k_o · (−K_o [X − X₂e; Ẋ])`` with its own temporary set point ``X₂e`` (translation shifted,
+    orientation target unchanged) and Eq. (17)'s gain ``k_o``. The paper's law weights the main
+    signal by ``k_e = d/RR`` of the closest threat; the guarded law applies each threat's ``k_e``
+    to the main signal's approach towards it and brakes a closing threat (:func:`guard_threat`).
+    See the module docstring for the two laws.
+
+    Returns
+    -------
+    u : ndarray, shape (6,)
+    ee_active : ndarray, shape (m,)
+        1.0 where the end-effector term of obstacle ``j`` is active.
+    cable_active : ndarray, shape (m, n)
+        1.0 where the term of cable ``i`` for obstacle ``j`` is active.
+    setpoints : ndarray, shape (m, 3)
+        End-effector temporary set point of each obstacle (NaN when inactive).
+    """
+    ee_on, cables_on, RR, c_alpha, c_alpha_c, t_min, d_floor = (
+        avoid[0], avoid[1], avoid[2], avoid[3], avoid[4], avoid[5], avoid[6]
+    )  # fmt: skip
+    r_ee, K_o, law, margin, a_max = avoid[7], avoid[8], avoid[9], avoid[10], avoid[11]
+    guarded = law == LAW_GUARDED
+    radius = obstacles[0]
+    m = radius.shape[0]
+    n = anchors.shape[0]
+    u_main = -matvec(K, np.concatenate((X - X_goal, Xd)))
+    ee_active = np.zeros(m)
+    cable_active = np.zeros((m, n))
+    setpoints = np.full((m, 3), np.nan)
+    if not (ee_on or cables_on) or m == 0:
+        return u_main, ee_active, cable_active, setpoints
+    p = X[0:3]
+    v = Xd[0:3]
+    to_goal = X_goal[0:3] - p
+    V1 = X_start[0:3] - p
+    V1f = p - X_goal[0:3]
+    to_anchors = -p.copy()
+    for i in range(n):
+        to_anchors += anchors[i] / n
+    d_ie = _norm(V1)
+    k_e = 1.0
+    u_avoid = np.zeros(6)
+    target = X_goal.copy()
+    R = rotation_matrix(X[3:6])
+    for j in range(m):
+        c, vo = obstacle_center(obstacles, j, t)
+        V2 = c - p
+        d_oe = _norm(V2)
+        ahead = np.dot(V2, to_goal) > 0.0
+        closing = np.dot(v - vo, V2) > 0.0
+        if ee_on and d_oe < RR:
+            if guarded:
+                rho = min(radius[j] + r_ee + margin, RR - d_floor)
+                k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
+                e2 = V2 / max(d_oe, 1e-12)
+                guard_threat(u_main, np.dot(v - vo, e2), e2, 1.0, k_e_j,
+                             max(d_oe - rho, d_floor), a_max)  # fmt: skip
+                if ahead or closing:
+                    n3 = slide_direction(V2, to_anchors, to_goal, V1, V1f)
+                    sp = keep_outside(c, p + (c_alpha * d_oe) * n3, rho)
+                    target[0:3] = sp
+                    u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
+                    ee_active[j] = 1.0
+                    setpoints[j] = sp
+            else:
+                n3, _ = tangent_direction(V1, V2, V1f)
+                sp = p + (c_alpha * d_oe) * n3
+                k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, 0.0)
+                target[0:3] = sp
+                u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
+                k_e = min(k_e, k_e_j)
+                ee_active[j] = 1.0
+                setpoints[j] = sp
+        if cables_on:
+            ee_clear = d_oe - r_ee
+            for i in range(n):
+                X2 = p + matvec(R, attachments[i])
+                tc, Xm, dist = segment_projection(anchors[i], X2, c)
+                if dist >= RR:
+                    continue
+                if guarded:
+                    # where the end-effector is the nearer part its own term acts instead; an
+                    # anchored cable cannot go round the obstacle, only keep it on the side it
+                    # is on: its point moves straight away, α_c(d) far and at least onto the
+                    # obstacle's sphere grown by the margin, carried by the lever rule
+                    if dist >= ee_clear or tc < t_min or tc > 1.0 or dist == 0.0:
+                        continue
+                    rho = min(radius[j] + margin, RR - d_floor)
+                    k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, rho)
+                    ec = (c - Xm) / dist
+                    v_close = np.dot(tc * v - vo, ec)
+                    guard_threat(u_main, v_close, ec, tc, k_e_j, max(dist - rho, d_floor), a_max)
+                    if v_close <= 0.0:
+                        continue  # the cable is not closing in: no push needed
+                    moved = keep_outside(c, Xm - (c_alpha_c * dist) * ec, rho)
+                    shift = (moved - Xm) / tc
+                else:
+                    shift, ok = cable_setpoint_shift(anchors[i], X2, c, c_alpha_c, t_min)
+                    if not ok:
+                        continue
+                    k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, 0.0)
+                    k_e = min(k_e, k_e_j)
+                target[0:3] = p + shift
+                u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
+                cable_active[j, i] = 1.0
+    return k_e * u_main + u_avoid, ee_active, cable_active, setpoints

@@ -1,0 +1,182 @@
+"""Obstacles (spheres, static or moving) and the avoidance controller's settings."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .core.avoidance import LAW_GUARDED, LAW_PAPER
+from .errors import ConfigError
+from .regulator import LQRSettings
+from .validation import as_array, as_float
+
+
+@dataclass(frozen=True, eq=False)
+class Obstacle:
+    """A sphere whose centre follows timed waypoints, then moves on at ``velocity``.
+
+    Use the constructors :meth:`static`, :meth:`moving` (constant velocity, Eq. (22)) and
+    :meth:`path` (piecewise-linear through timed waypoints).
+
+    Parameters
+    ----------
+    radius : float
+        Radius ``r_o`` of the sphere enclosing the obstacle [m], > 0.
+    times : array_like, shape (k,)
+        Waypoint times [s], strictly increasing; before the first the obstacle rests there.
+    points : array_like, shape (k, 3)
+        Waypoint centres, world frame [m].
+    velocity : array_like, shape (3,)
+        Velocity after the last waypoint [m/s].
+    name : str
+    """
+
+    radius: float
+    times: np.ndarray
+    points: np.ndarray
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    name: str = ""
+
+    def __post_init__(self):
+        label = f"obstacle {self.name}".strip()
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("radius", as_float(self.radius, f"{label} radius", positive=True))
+        times = as_array(self.times, f"{label} waypoint times", (-1,))
+        if times.size == 0:
+            raise ConfigError(f"{label}: needs at least one waypoint")
+        if np.any(np.diff(times) <= 0):
+            raise ConfigError(f"{label}: waypoints out of time order: times {times.tolist()}")
+        set_("times", times)
+        set_("points", as_array(self.points, f"{label} waypoint centres", (times.size, 3)))
+        set_("velocity", as_array(self.velocity, f"{label} velocity", (3,)))
+
+    @classmethod
+    def static(cls, center, radius, name=""):
+        """A fixed sphere at ``center`` [m]."""
+        return cls(radius, [0.0], [center], np.zeros(3), name)
+
+    @classmethod
+    def moving(cls, center, velocity, radius, t0=0.0, name=""):
+        """A sphere at ``center`` at time ``t0`` moving at constant ``velocity`` [m/s] (Eq. (22))."""
+        return cls(radius, [t0], [center], velocity, name)
+
+    @classmethod
+    def path(cls, times, points, radius, name=""):
+        """A sphere moving piecewise-linearly through ``points`` at ``times``, then resting."""
+        return cls(radius, times, points, np.zeros(3), name)
+
+    def center(self, t):
+        """Centre at time ``t`` [m], shape (3,)."""
+        t = float(t)
+        if t <= self.times[0]:
+            return self.points[0].copy()
+        if t >= self.times[-1]:
+            return self.points[-1] + (t - self.times[-1]) * self.velocity
+        return np.array([np.interp(t, self.times, self.points[:, i]) for i in range(3)])
+
+
+def pack_obstacles(obstacles):
+    """The core's obstacle tuple (see :mod:`cablerobot.core.avoidance`)."""
+    m = len(obstacles)
+    counts = [len(o.times) for o in obstacles]
+    wp_start = np.zeros(m + 1, dtype=np.int64)
+    wp_start[1:] = np.cumsum(counts)
+    return (
+        np.array([o.radius for o in obstacles], dtype=float).reshape(m),
+        wp_start,
+        np.concatenate([o.times for o in obstacles]) if m else np.zeros(0),
+        np.vstack([o.points for o in obstacles]) if m else np.zeros((0, 3)),
+        np.vstack([o.velocity for o in obstacles]) if m else np.zeros((0, 3)),
+    )
+
+
+#: avoidance laws by name, as the core's codes
+LAWS = {"paper": LAW_PAPER, "guarded": LAW_GUARDED}
+
+
+@dataclass(frozen=True, eq=False)
+class AvoidanceSettings:
+    """Settings of the adaptive obstacle-avoidance controller (Eq. (8)–(17)).
+
+    Parameters
+    ----------
+    safety_radius : float
+        ``RR``: an avoidance term acts while the obstacle centre is closer than this to the
+        end-effector centre (or to the cable) [m].
+    alpha : float
+        ``c_α`` in ``α(d) = c_α·d`` (Eq. (9); the paper's tables print "r(t) = 50 × d").
+    weights : LQRSettings
+        ``Q_o``, ``R_o`` of the temporary set point (Eq. (10)).
+    alpha_cable : float, optional
+        ``c_α`` of the cables' ``α_c(d)`` (Eq. (14)); default ``alpha``.
+    end_effector, cables : bool
+        Which avoidance terms are on.
+    t_min : float
+        Smallest cable parameter ``t`` at which the lever rule (Eq. (15)) is applied; near the
+        anchor the ``1/t`` lever would demand an unbounded end-effector shift.
+    d_floor : float
+        Floor on the distance in Eq. (17)'s ``√(d_ie / 4 d_oe)`` [m], which keeps ``k_o`` bounded.
+    law : {"guarded", "paper"}
+        ``"paper"``: Eq. (8)–(17) as the notes read them. ``"guarded"``: the same signals, with a
+        goal-side tangent, acting only while the obstacle is ahead or closing, temporary set
+        points kept ``margin`` outside the obstacle, and no cable term where the end-effector is
+        the nearer part (see :mod:`cablerobot.core.avoidance`).
+    margin : float
+        Clearance at which the guarded law holds its temporary set points [m].
+    brake_limit : float
+        Largest braking acceleration the guarded law commands [m/s²].
+    """
+
+    safety_radius: float
+    alpha: float
+    weights: LQRSettings
+    alpha_cable: float | None = None
+    end_effector: bool = True
+    cables: bool = True
+    t_min: float = 0.05
+    d_floor: float = 0.01
+    law: str = "guarded"
+    margin: float = 0.03
+    brake_limit: float = 10.0
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("safety_radius", as_float(self.safety_radius, "safety_radius", positive=True))
+        set_("alpha", as_float(self.alpha, "alpha", nonnegative=True))
+        ac = self.alpha if self.alpha_cable is None else self.alpha_cable
+        set_("alpha_cable", as_float(ac, "alpha_cable", nonnegative=True))
+        t_min = as_float(self.t_min, "t_min", positive=True)
+        if t_min > 1:
+            raise ConfigError(f"t_min: must lie in (0, 1], got {t_min}")
+        set_("t_min", t_min)
+        set_("d_floor", as_float(self.d_floor, "d_floor", positive=True))
+        set_("margin", as_float(self.margin, "margin", nonnegative=True))
+        set_("brake_limit", as_float(self.brake_limit, "brake_limit", positive=True))
+        if self.law not in LAWS:
+            raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
+        if not isinstance(self.weights, LQRSettings):
+            raise ConfigError("weights: expected LQRSettings (Q_o, R_o)")
+
+    def pack(self, ee_radius, enabled=True):
+        """The core's avoidance tuple; ``enabled=False`` switches every term off."""
+        return (
+            bool(enabled and self.end_effector),
+            bool(enabled and self.cables),
+            self.safety_radius,
+            self.alpha,
+            self.alpha_cable,
+            self.t_min,
+            self.d_floor,
+            float(ee_radius),
+            self.weights.gain(),
+            LAWS[self.law],
+            self.margin,
+            self.brake_limit,
+        )
+
+
+def no_avoidance(ee_radius):
+    """A core avoidance tuple with every term off (obstacles are still monitored)."""
+    return (
+        False, False, 1.0, 0.0, 0.0, 0.05, 0.01, float(ee_radius), np.zeros((6, 12)), LAW_PAPER,
+        0.0, 1.0,
+    )  # fmt: skip
