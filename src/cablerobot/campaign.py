@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import CableRobotError
-from .obstacles import AvoidanceSettings, Obstacle
+from .core.avoidance import clearances
+from .obstacles import AvoidanceSettings, Obstacle, pack_obstacles
 from .parallel import pmap
 from .regulator import LQRSettings
 from .robot_file import load_robot
@@ -41,7 +42,7 @@ class Case:
 
 
 def base_scenario(robot=None, duration=12.0, law="guarded"):
-    """The campaign's controller: Table II gains, known load of 1 kg, guarded or paper law."""
+    """The campaign's controller: Table II gains and RR, α(d) = 1·d, known load of 1 kg."""
     robot = robot or load_robot("icasbot")
     return Scenario(
         robot=robot,
@@ -51,7 +52,7 @@ def base_scenario(robot=None, duration=12.0, law="guarded"):
         regulator=LQRSettings(q_pos=[1, 1, 50, 1, 1, 1], q_vel=1.0, r=[1, 1, 0.1, 1, 1, 1]),
         payload=1.0,
         avoidance=AvoidanceSettings(
-            safety_radius=0.2, alpha=5.0, weights=LQRSettings(10.0, 1.0, 1.0), law=law
+            safety_radius=0.2, alpha=1.0, weights=LQRSettings(10.0, 1.0, 1.0), law=law
         ),
         name="campaign",
     )
@@ -63,11 +64,26 @@ def _segment_time(r, point):
     return float(r.t[k])
 
 
-def draw_cases(n, seed=20261213, base=None, radius=0.025):
+def _ends_clear(base, ob, a, b, margin):
+    """Whether the robot at the start (t = 0) and at the goal (end time) keeps ``margin``."""
+    packed = pack_obstacles((ob,))
+    robot = base.robot
+    for X, t in (([*a, 0, 0, 0], 0.0), ([*b, 0, 0, 0], base.duration)):
+        ee, cab = clearances(np.array(X, float), t, robot.anchors, robot.attachments, packed,
+                             robot.ee_radius)  # fmt: skip
+        if ee.min() < margin or cab.min() < margin:
+            return False
+    return True
+
+
+def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
     """Draw ``n`` cases; half static, half moving; a fifth exactly on the segment.
 
-    Draws whose poses are not statically feasible, or whose obstacle would touch the robot at
-    the start, are redrawn (with the same generator, so the set is reproducible).
+    The obstacle's safety sphere contains neither end (at the start, and at the goal when the
+    run ends), and at both ends the end-effector sphere and every cable keep at least
+    ``margin`` from it: a goal closer than the wanted clearance is no task to succeed at.
+    Draws whose poses are not statically feasible are redrawn (with the same generator, so the
+    set is reproducible).
     """
     rng = np.random.default_rng(seed)
     base = base or base_scenario()
@@ -102,24 +118,21 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025):
             sc.with_changes(obstacles=(ob,))  # validates the start pose against the obstacle
         except CableRobotError:
             continue
-        if np.linalg.norm(center + 0 * velocity - a) < RR or np.linalg.norm(on - b) < RR:
+        if np.linalg.norm(center - a) < RR or np.linalg.norm(ob.center(base.duration) - b) < RR:
+            continue
+        if not _ends_clear(base, ob, a, b, margin):
             continue
         cases.append(Case(i, tuple(a), tuple(b), tuple(center), tuple(velocity), offset, moving))
     return cases
 
 
 def run_case(args):
-    """Run one case with and without avoidance; returns a plain dict."""
-    case, law, alpha, margin = args
-    base = base_scenario(law=law)
-    av = base.avoidance
-    from dataclasses import replace
-
-    sc = base.with_changes(
+    """Run one case ``(case, law)``; returns a plain dict."""
+    case, law = args
+    sc = base_scenario(law=law).with_changes(
         start=[*case.start, 0, 0, 0],
         goal=[*case.goal, 0, 0, 0],
         obstacles=(Obstacle.moving(case.center, case.velocity, 0.025),),
-        avoidance=replace(av, alpha=alpha, margin=margin),
     )
     r = simulate(sc, warn=False)
     o = r.summary["obstacles"]
@@ -135,10 +148,31 @@ def run_case(args):
         "first_collision": o["first_collision"],
         "final_error": err,
         "min_tension": r.summary["min_tension"],
+        "slack": bool(r.summary["min_tension"] < 0),
         "success": bool(r.ok and not o["collided"] and err < 0.01),
     }
 
 
-def run_campaign(cases, law="guarded", alpha=5.0, margin=0.03, n_workers=None):
+def run_campaign(cases, law="guarded", n_workers=None):
     """Run every case (over the cores); returns the list of per-case dicts."""
-    return pmap(run_case, [(c, law, alpha, margin) for c in cases], n_workers, chunksize=4)
+    return pmap(run_case, [(c, law) for c in cases], n_workers, chunksize=4)
+
+
+def summarize_campaign(results):
+    """Success rate and failure counts of a campaign."""
+    n = len(results)
+    fails = [r for r in results if not r["success"]]
+    return {
+        "runs": n,
+        "successes": n - len(fails),
+        "success_rate": (n - len(fails)) / n if n else float("nan"),
+        "collisions": sum(r["collided"] for r in results),
+        "final_error_over_1cm": sum(r["final_error"] >= 0.01 for r in results),
+        "slack_runs": sum(r["slack"] for r in results),
+        "static": sum(not r["moving"] for r in results),
+        "static_successes": sum(r["success"] and not r["moving"] for r in results),
+        "moving_successes": sum(r["success"] and r["moving"] for r in results),
+        "failures": [
+            {k: r[k] for k in ("index", "moving", "first_collision", "final_error")} for r in fails
+        ],
+    }

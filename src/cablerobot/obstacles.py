@@ -56,7 +56,7 @@ class Obstacle:
 
     @classmethod
     def moving(cls, center, velocity, radius, t0=0.0, name=""):
-        """A sphere at ``center`` at time ``t0`` moving at constant ``velocity`` [m/s] (Eq. (22))."""
+        """A sphere at ``center`` at time ``t0``, then at constant ``velocity`` (Eq. (22))."""
         return cls(radius, [t0], [center], velocity, name)
 
     @classmethod
@@ -124,6 +124,9 @@ class AvoidanceSettings:
         Clearance at which the guarded law holds its temporary set points [m].
     brake_limit : float
         Largest braking acceleration the guarded law commands [m/s²].
+    tension_floor : float
+        The guarded law scales its avoidance contribution back so that no commanded tension
+        falls below this [N] (where the main signal alone keeps it there).
     """
 
     safety_radius: float
@@ -137,6 +140,7 @@ class AvoidanceSettings:
     law: str = "guarded"
     margin: float = 0.03
     brake_limit: float = 10.0
+    tension_floor: float = 1.0
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -151,6 +155,7 @@ class AvoidanceSettings:
         set_("d_floor", as_float(self.d_floor, "d_floor", positive=True))
         set_("margin", as_float(self.margin, "margin", nonnegative=True))
         set_("brake_limit", as_float(self.brake_limit, "brake_limit", positive=True))
+        set_("tension_floor", as_float(self.tension_floor, "tension_floor"))
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if not isinstance(self.weights, LQRSettings):
@@ -171,6 +176,7 @@ class AvoidanceSettings:
             LAWS[self.law],
             self.margin,
             self.brake_limit,
+            self.tension_floor,
         )
 
 
@@ -178,5 +184,5 @@ def no_avoidance(ee_radius):
     """A core avoidance tuple with every term off (obstacles are still monitored)."""
     return (
         False, False, 1.0, 0.0, 0.0, 0.05, 0.01, float(ee_radius), np.zeros((6, 12)), LAW_PAPER,
-        0.0, 1.0,
+        0.0, 1.0, 0.0,
     )  # fmt: skip

@@ -170,6 +170,7 @@ def _avoidance(top):
             law=t.string("law", "guarded", choices={"guarded", "paper"}),
             margin=t.get("margin", 0.03),
             brake_limit=t.get("brake_limit", 10.0),
+            tension_floor=t.get("tension_floor", 1.0),
         )
     except ConfigError as exc:
         raise ConfigError(f"{t.name()}: {exc}") from exc

@@ -12,16 +12,17 @@ velocity.
 
 The avoidance settings are a tuple::
 
-    avoid = (ee_on, cables_on, RR, c_alpha, c_alpha_cable, t_min, d_floor, r_ee, K_o, law, margin,
-             a_max)
+    avoid = (ee_on, cables_on, RR, c_alpha, c_alpha_cable, t_min, d_floor, r_ee, K_o, law,
+             margin, a_max, tension_floor)
 
 ``RR`` safety-sphere radius [m], ``α(d) = c_alpha·d`` (Eq. (9)) and ``α_c(d) = c_alpha_cable·d``
 (Eq. (14)) with ``d`` the centre distance [m], ``t_min`` the smallest cable parameter for the
 lever rule (Eq. (15)), ``d_floor`` the distance below which Eq. (17)'s gain stops growing [m],
 ``r_ee`` the end-effector sphere [m], ``K_o`` (6, 12) the LQR gain of the temporary set point,
 ``law`` one of ``LAW_PAPER`` / ``LAW_GUARDED``, ``margin`` the clearance the guarded law keeps
-its temporary set points at [m] and ``a_max`` the guarded law's largest braking acceleration
-[m/s²].
+its temporary set points at [m], ``a_max`` the guarded law's largest braking acceleration
+[m/s²] and ``tension_floor`` the commanded tension below which the guarded law scales its
+avoidance contribution back [N] (:func:`cablerobot.core.control.tension_feasible_blend`).
 
 Two laws share Eq. (8)–(17):
 
@@ -29,17 +30,25 @@ Two laws share Eq. (8)–(17):
     The paper as read by the notes: inside ``RR`` every term acts, the end-effector's tangent is
     ``V1 × V2`` with ``V1 = X₀ − X_e``, every cable within ``RR`` adds its lever-rule term.
 ``LAW_GUARDED``
-    The same signals with four changes that make the law safe where the paper's is not:
-    (1) the tangent is the goal direction's component perpendicular to ``V2`` (the shortest way
-    round; the paper's ``V1 × V2`` chain only where the goal lies behind the obstacle), and the
-    cable's ``±V3c`` takes the goal's side; (2) a term acts only while the obstacle is ahead of the
-    end-effector (towards the goal) or closing in on it, so the end-effector does not orbit an
-    obstacle it has passed; (3) a temporary set point inside the obstacle's sphere grown by
-    ``r_ee + margin`` (cable: ``margin``) is moved radially onto it, and Eq. (17) measures its
-    distances from that standoff sphere rather than from the obstacle's centre, so the main signal
-    has faded out at the standoff, not only at the centre: when the goal itself is blocked the
-    end-effector settles outside instead of being drawn in; (4) a cable's term acts only where the
-    cable, not the end-effector sphere, is the nearer part, so the two do not double.
+    The paper's signals with changes that make it safe on a suspended robot:
+
+    1. the end-effector's tangent rounds the obstacle on the anchors' side (leaving it below the
+       platform, clear of the cables) without turning back from the goal
+       (:func:`slide_direction`); the paper's ``V1 × V2`` chain only where both are degenerate;
+    2. that term acts only while the obstacle blocks the straight way to the goal or closes in,
+       so the end-effector does not orbit an obstacle it has passed;
+    3. temporary set points lie at most ``RR`` away (``α(d) = min(c_α d, RR)``: Table II's
+       ``50 × d`` would put them metres off) and outside the obstacle's sphere grown by
+       ``r_ee + margin``, and Eq. (17) measures distance from that standoff sphere, not from the
+       centre;
+    4. a cable is only guarded (no set-point push: an anchored cable cannot go round an
+       obstacle), and only where it, not the end-effector sphere, is the nearer part;
+    5. once every signal is summed, each threat's approach is faded by its ``k_e`` and braked to
+       stop at the standoff while closing (:func:`guard_threat`), and a predicted near miss gets
+       the lateral acceleration that widens it (:func:`dodge_threat`), so a moving obstacle is
+       dodged across its path rather than fled from;
+    6. the avoidance contribution is scaled back where it would command a tension below the
+       floor (:func:`cablerobot.core.control.tension_feasible_blend`).
 """
 
 import numpy as np
@@ -52,6 +61,10 @@ from .rotation import rotation_matrix
 DEGENERATE_SIN = 1e-6
 LAW_PAPER = 0
 LAW_GUARDED = 1
+#: closing speed below which the guarded law does not count a threat as closing in [m/s]
+CLOSING_SPEED = 0.01
+#: how far ahead the guarded law predicts a near miss [s]
+DODGE_HORIZON = 1.0
 
 
 @njit(cache=True)
@@ -266,20 +279,26 @@ def slide_direction(V2, to_anchors, to_goal, V1, V1_fallback):
     """Guarded law's tangent: towards the anchors' side of the obstacle, else the goal's.
 
     A suspended robot's cables fill the cone between the platform and the anchors, so passing
-    the obstacle on the anchors' side leaves it below the platform, clear of every cable. The
-    tangent is the component of the direction to the anchors' centroid perpendicular to ``V2``;
-    where the obstacle lies (nearly) on that line, the goal direction's perpendicular component
-    (the shortest way round); where that too is degenerate, the paper's ``V1 × V2`` chain.
+    the obstacle on the anchors' side leaves it below the platform, clear of every cable; the
+    goal direction's component perpendicular to ``V2`` is the shortest way round. The tangent
+    is the sum of the two unit tangents (either alone where the other is degenerate); where both
+    are degenerate, the paper's ``V1 × V2`` chain.
     """
     n2 = _norm(V2)
     if n2 == 0.0:
         return np.array([1.0, 0.0, 0.0])
     e2 = V2 / n2
-    up, ok = _perp_unit(to_anchors, e2, 0.2)
-    if ok:
+    up, ok_up = _perp_unit(to_anchors, e2, 0.2)
+    side, ok_side = _perp_unit(to_goal, e2, 1e-3)
+    if ok_up and ok_side:
+        both = up + side  # round the anchors' side without turning back from the goal
+        nb = _norm(both)
+        if nb > 1e-6:
+            return both / nb
+        return side
+    if ok_up:
         return up
-    side, ok = _perp_unit(to_goal, e2, 1e-3)
-    if ok:
+    if ok_side:
         return side
     n3, _ = tangent_direction(V1, V2, V1_fallback)
     return n3
@@ -307,40 +326,75 @@ def _lqr_term(K_o, X, Xd, target):
 
 
 @njit(cache=True)
-def guard_threat(u, v_rel, e_hat, lam, k_e, gap, a_max):
-    """Guarded law: limit the approach of one threat along ``e_hat`` (modifies ``u`` in place).
+def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max):
+    """Guarded law: bound the command's approach towards one threat (modifies ``u`` in place).
 
-    The main signal's component towards the threat is weighted by ``k_e`` (Eq. (17)'s gain,
+    With ``a = u·ê`` the commanded acceleration towards the obstacle: while the threat is not
+    closing in, an approach ``a > 0`` is weighted by ``k_e`` (Eq. (17)'s main-signal gain,
     applied to the approach only, so the tangential part still carries the end-effector on
-    towards the goal), and a closing speed ``v_c`` is braked with ``v_c² / (2 gap)``, the
-    deceleration that stops it at the standoff; both act through the lever factor ``lam``
-    (the threat point moves ``lam`` times the end-effector's translation).
+    towards the goal); while it closes in at ``v_c``, ``a`` is held at or below
+    ``−v_c² / (2 gap)``, the deceleration that stops it at the standoff (up to ``a_max``). Both
+    act through the lever factor ``lam``: the threat point moves ``lam`` times the
+    end-effector's translation.
 
     Parameters
     ----------
     u : ndarray, shape (6,)
-        Main regulator input; its translational part is modified.
-    v_rel : float
+        Regulator input; its translational part is modified.
+    v_close : float
         Closing speed of the threat point towards the obstacle [m/s] (positive: closing).
     e_hat : ndarray, shape (3,)
         Unit direction from the threat point to the obstacle.
     lam : float
         Lever factor, in (0, 1].
     k_e : float
-        Eq. (17)'s main-signal gain for this threat.
+        Eq. (17)'s main-signal gain for this threat, in [0, 1].
     gap : float
         Distance left to the standoff [m] (floored by the caller).
     a_max : float
         Largest braking acceleration of the end-effector [m/s²].
     """
     a_in = u[0] * e_hat[0] + u[1] * e_hat[1] + u[2] * e_hat[2]
-    if a_in > 0.0:
-        for k in range(3):
-            u[k] -= (1.0 - k_e) * a_in * e_hat[k]
-    if v_rel > 0.0:
-        brake = min(v_rel * v_rel / (2.0 * gap) / lam, a_max)
-        for k in range(3):
-            u[k] -= brake * e_hat[k]
+    target = k_e * a_in if a_in > 0.0 else a_in
+    if v_close > 0.0:
+        target = min(target, -min(v_close * v_close / (2.0 * gap) / lam, a_max))
+    for k in range(3):
+        u[k] += (target - a_in) * e_hat[k]
+
+
+@njit(cache=True)
+def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
+    """Guarded law: widen a predicted near miss to the standoff (modifies ``u`` in place).
+
+    With the threat point at ``r`` from the obstacle and moving at ``w`` relative to it, the
+    constant-velocity closest approach is at ``τ* = −r·w/‖w‖²`` with miss vector
+    ``m = r + τ* w``. If ``0 < τ* < horizon`` and ``‖m‖ < rho``, the lateral acceleration
+    ``2 (rho − ‖m‖)/τ*²`` along ``m̂`` (perpendicular to ``w``) opens the miss to ``rho`` by then;
+    it acts through the lever factor ``lam`` and is capped at ``a_max``. A head-on approach
+    (``m ≈ 0``) dodges along ``prefer``'s component perpendicular to ``w``.
+    """
+    ww = w_vec[0] * w_vec[0] + w_vec[1] * w_vec[1] + w_vec[2] * w_vec[2]
+    if ww < 1e-8:
+        return
+    tau = -(r_vec[0] * w_vec[0] + r_vec[1] * w_vec[1] + r_vec[2] * w_vec[2]) / ww
+    if tau <= 0.0 or tau >= horizon:
+        return
+    miss = r_vec + tau * w_vec
+    nm = _norm(miss)
+    if nm >= rho:
+        return
+    if nm > 1e-4:
+        dirn = miss / nm
+    else:
+        wn = w_vec / np.sqrt(ww)
+        dirn = prefer - np.dot(prefer, wn) * wn
+        nd = _norm(dirn)
+        if nd < 1e-9:
+            return
+        dirn = dirn / nd
+    a = min(2.0 * (rho - nm) / (tau * tau) / lam, a_max)
+    for k in range(3):
+        u[k] += a * dirn[k]
 
 
 @njit(cache=True)
@@ -358,6 +412,8 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
     Returns
     -------
     u : ndarray, shape (6,)
+    u_main : ndarray, shape (6,)
+        The main signal alone, ``−K [X − X_f; Ẋ]``.
     ee_active : ndarray, shape (m,)
         1.0 where the end-effector term of obstacle ``j`` is active.
     cable_active : ndarray, shape (m, n)
@@ -378,7 +434,7 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
     cable_active = np.zeros((m, n))
     setpoints = np.full((m, 3), np.nan)
     if not (ee_on or cables_on) or m == 0:
-        return u_main, ee_active, cable_active, setpoints
+        return u_main, u_main, ee_active, cable_active, setpoints
     p = X[0:3]
     v = Xd[0:3]
     to_goal = X_goal[0:3] - p
@@ -390,24 +446,43 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
     d_ie = _norm(V1)
     k_e = 1.0
     u_avoid = np.zeros(6)
+    # guarded law: threats whose approach is bounded once every signal is summed
+    n_thr = 0
+    thr_e = np.empty((m * (n + 1), 3))
+    thr_v = np.empty(m * (n + 1))
+    thr_lam = np.empty(m * (n + 1))
+    thr_ke = np.empty(m * (n + 1))
+    thr_gap = np.empty(m * (n + 1))
+    thr_r = np.empty((m * (n + 1), 3))
+    thr_w = np.empty((m * (n + 1), 3))
+    thr_rho = np.empty(m * (n + 1))
     target = X_goal.copy()
     R = rotation_matrix(X[3:6])
     for j in range(m):
         c, vo = obstacle_center(obstacles, j, t)
         V2 = c - p
         d_oe = _norm(V2)
-        ahead = np.dot(V2, to_goal) > 0.0
-        closing = np.dot(v - vo, V2) > 0.0
+        closing = np.dot(v - vo, V2) > CLOSING_SPEED * d_oe
         if ee_on and d_oe < RR:
             if guarded:
                 rho = min(radius[j] + r_ee + margin, RR - d_floor)
+                # the obstacle blocks the straight way to the goal
+                _, _, d_path = segment_projection(p, X_goal[0:3], c)
+                ahead = d_path < rho
                 k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
-                e2 = V2 / max(d_oe, 1e-12)
-                guard_threat(u_main, np.dot(v - vo, e2), e2, 1.0, k_e_j,
-                             max(d_oe - rho, d_floor), a_max)  # fmt: skip
+                thr_e[n_thr] = V2 / max(d_oe, 1e-12)
+                thr_v[n_thr] = np.dot(v - vo, thr_e[n_thr])
+                thr_lam[n_thr] = 1.0
+                thr_ke[n_thr] = k_e_j
+                thr_gap[n_thr] = max(d_oe - rho, d_floor)
+                thr_r[n_thr] = p - c
+                thr_w[n_thr] = v - vo
+                thr_rho[n_thr] = rho
+                n_thr += 1
                 if ahead or closing:
                     n3 = slide_direction(V2, to_anchors, to_goal, V1, V1f)
-                    sp = keep_outside(c, p + (c_alpha * d_oe) * n3, rho)
+                    # α(d) capped at RR: the temporary set point stays within sensing range
+                    sp = keep_outside(c, p + min(c_alpha * d_oe, RR) * n3, rho)
                     target[0:3] = sp
                     u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
                     ee_active[j] = 1.0
@@ -429,21 +504,29 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
                 if dist >= RR:
                     continue
                 if guarded:
-                    # where the end-effector is the nearer part its own term acts instead; an
-                    # anchored cable cannot go round the obstacle, only keep it on the side it
-                    # is on: its point moves straight away, α_c(d) far and at least onto the
-                    # obstacle's sphere grown by the margin, carried by the lever rule
+                    # Where the end-effector is the nearer part its own term acts instead. An
+                    # anchored cable cannot go round an obstacle, only keep it on the side it
+                    # is on, so the cable is only guarded: the main signal's approach is faded
+                    # out at the standoff and a closing cable point is braked (or stepped away
+                    # from a moving obstacle). A set-point push here would balance the main
+                    # signal far from the goal and hold the end-effector there.
                     if dist >= ee_clear or tc < t_min or tc > 1.0 or dist == 0.0:
                         continue
                     rho = min(radius[j] + margin, RR - d_floor)
-                    k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, rho)
-                    ec = (c - Xm) / dist
-                    v_close = np.dot(tc * v - vo, ec)
-                    guard_threat(u_main, v_close, ec, tc, k_e_j, max(dist - rho, d_floor), a_max)
-                    if v_close <= 0.0:
-                        continue  # the cable is not closing in: no push needed
-                    moved = keep_outside(c, Xm - (c_alpha_c * dist) * ec, rho)
-                    shift = (moved - Xm) / tc
+                    # the approach fades over one margin above the standoff (over the whole
+                    # safety sphere it would slow every goal that lies near a cable)
+                    k_e_j = min(max((dist - rho) / max(margin, d_floor), 0.0), 1.0)
+                    thr_e[n_thr] = (c - Xm) / dist
+                    thr_v[n_thr] = np.dot(tc * v - vo, thr_e[n_thr])
+                    thr_lam[n_thr] = tc
+                    thr_ke[n_thr] = k_e_j
+                    thr_gap[n_thr] = max(dist - rho, d_floor)
+                    thr_r[n_thr] = Xm - c
+                    thr_w[n_thr] = tc * v - vo
+                    thr_rho[n_thr] = rho
+                    n_thr += 1
+                    cable_active[j, i] = 1.0
+                    continue
                 else:
                     shift, ok = cable_setpoint_shift(anchors[i], X2, c, c_alpha_c, t_min)
                     if not ok:
@@ -453,4 +536,10 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
                 target[0:3] = p + shift
                 u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
                 cable_active[j, i] = 1.0
-    return k_e * u_main + u_avoid, ee_active, cable_active, setpoints
+    u = k_e * u_main + u_avoid
+    for q in range(n_thr):
+        dodge_threat(u, thr_r[q], thr_w[q], thr_lam[q], thr_rho[q], DODGE_HORIZON, a_max,
+                     to_anchors)  # fmt: skip
+    for q in range(n_thr):
+        guard_threat(u, thr_v[q], thr_e[q], thr_lam[q], thr_ke[q], thr_gap[q], a_max)
+    return u, u_main, ee_active, cable_active, setpoints

@@ -18,8 +18,8 @@ fourth-order Runge–Kutta scheme at step ``dt``.
 import numpy as np
 from numba import njit
 
-from .avoidance import avoidance_input, clearances
-from .control import feedback_linearization
+from .avoidance import LAW_GUARDED, avoidance_input, clearances
+from .control import feedback_linearization, tension_feasible_blend
 from .dynamics import forward_dynamics
 from .kinematics import cable_state
 from .linalg import matvec
@@ -169,9 +169,12 @@ def run_closed_loop(
     k = 0
     while True:
         if k % ctrl_every == 0:
-            u, ee_act, cab_act, setp = avoidance_input(
+            u, u_main, ee_act, cab_act, setp = avoidance_input(
                 k * dt, X, Xd, X0, X_goal, K, model_hat[0], model_hat[1], obstacles, avoid
             )
+            if avoid[9] == LAW_GUARDED:
+                # the avoidance contribution never asks a cable to push (below the floor)
+                u, _, _ = tension_feasible_blend(X, Xd, u_main, u, model_hat, avoid[12])
             Tc, tau, okc = feedback_linearization(X, Xd, u, model_hat)
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
