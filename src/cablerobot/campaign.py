@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import CableRobotError
 from .core.avoidance import clearances
+from .errors import CableRobotError
 from .obstacles import AvoidanceSettings, Obstacle, pack_obstacles
 from .parallel import pmap
 from .regulator import LQRSettings

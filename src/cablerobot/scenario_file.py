@@ -80,7 +80,7 @@ def regulator_from_table(t):
             return LQRSettings(q_pos=t.get("q_pos"), q_vel=t.get("q_vel", 1.0), r=t.get("r", 1.0))
         return PDSettings(kp=t.get("kp"), kd=t.get("kd"))
     except ConfigError as exc:
-        raise ConfigError(f"{t.name()}.{exc}") from exc
+        raise t.wrap(exc) from exc
 
 
 def scenario_from_dict(data, where="scenario", base="."):
@@ -125,6 +125,7 @@ def scenario_from_dict(data, where="scenario", base="."):
 
 def _obstacle(t, j):
     """One ``[[obstacle]]`` table → :class:`Obstacle`."""
+    t.only("name", "radius", "center", "velocity", "t0", "waypoints")
     name = t.string("name", str(j + 1))
     radius = t.get("radius")
     try:
@@ -146,7 +147,7 @@ def _obstacle(t, j):
                 t0=t.get("t0", 0.0), name=name,
             )  # fmt: skip
     except ConfigError as exc:
-        raise ConfigError(f"{t.name()}: {exc}") from exc
+        raise t.wrap(exc) from exc
     t.finish()
     return ob
 
@@ -156,6 +157,11 @@ def _avoidance(top):
     if not top.has("avoidance"):
         return None
     t = top.table("avoidance")
+    t.only(
+        "enabled", "safety_radius", "alpha", "alpha_cable", "q_pos", "q_vel", "r",
+        "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
+        "tension_floor",
+    )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
         settings = AvoidanceSettings(
@@ -173,6 +179,6 @@ def _avoidance(top):
             tension_floor=t.get("tension_floor", 1.0),
         )
     except ConfigError as exc:
-        raise ConfigError(f"{t.name()}: {exc}") from exc
+        raise t.wrap(exc) from exc
     t.finish()
     return settings if enabled else None

@@ -92,6 +92,28 @@ class Table:
             raise ConfigError(f"{self.name(key)}: expected true or false, got {value!r}")
         return value
 
+    def only(self, *keys):
+        """Raise :class:`ConfigError` now if the table holds a key outside ``keys``.
+
+        Called before reading, so that a misspelt key is reported as such rather than as the
+        required key it was meant to be.
+        """
+        unknown = sorted(set(self.data) - set(keys))
+        if unknown:
+            raise ConfigError(
+                f"{self.where}: unknown field(s) {', '.join(map(repr, unknown))}; "
+                f"expected some of {', '.join(keys)}"
+            )
+
+    def wrap(self, exc):
+        """``exc`` as a :class:`ConfigError` that names this table (once)."""
+        text = str(exc)
+        if text.startswith(str(self.file)):
+            return ConfigError(text)
+        head = text.split(":", 1)[0]
+        sep = "." if head.isidentifier() else ": "  # "q_pos: …" becomes "controller.q_pos: …"
+        return ConfigError(f"{self.name()}{sep}{text}")
+
     def finish(self):
         """Raise :class:`ConfigError` if the table holds keys nobody read."""
         unknown = sorted(set(self.data) - self.used)

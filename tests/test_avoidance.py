@@ -1,0 +1,212 @@
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import cablerobot as cr
+from cablerobot.core import avoidance as av
+from cablerobot.core.control import feedback_linearization, tension_feasible_blend
+from cablerobot.obstacles import AvoidanceSettings, Obstacle, pack_obstacles
+
+vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
+
+
+@given(vec, vec, vec)
+def test_tangent_is_unit_and_perpendicular_to_obstacle_direction(V1, V2, V1f):
+    n, case = av.tangent_direction(V1, V2, V1f)
+    assert np.all(np.isfinite(n))
+    assert abs(np.linalg.norm(n) - 1) < 1e-12
+    if np.linalg.norm(V2) > 1e-9:
+        assert abs(n @ V2) < 1e-9 * max(1.0, np.linalg.norm(V2))
+
+
+@pytest.mark.parametrize(
+    "V1, V2, V1f, case",
+    [
+        ([0, 0, 0], [0.1, 0.0, 0.0], [0.0, 0.2, 0.0], 1),  # at the start: V1 = 0, fallback
+        ([0, 0, -0.3], [0, 0, 0.2], [0, 0, -0.5], 3),  # all collinear and vertical: V2 × x̂
+        ([0.3, 0, 0], [-0.2, 0, 0], [0.5, 0, 0], 2),  # collinear horizontal: V2 × ẑ
+        ([0.3, 0, 0], [0, 0, 0], [0.5, 0, 0], 4),  # obstacle at the end-effector: V2 = 0
+    ],
+)
+def test_degenerate_tangents_are_finite(V1, V2, V1f, case):
+    n, got = av.tangent_direction(np.array(V1, float), np.array(V2, float), np.array(V1f, float))
+    assert got == case
+    assert np.all(np.isfinite(n)) and abs(np.linalg.norm(n) - 1) < 1e-12
+
+
+@given(vec, vec, vec, vec)
+def test_guarded_slide_direction_is_perpendicular(V2, to_anchors, to_goal, V1):
+    n = av.slide_direction(V2, to_anchors, to_goal, V1, -to_goal)
+    assert np.all(np.isfinite(n)) and abs(np.linalg.norm(n) - 1) < 1e-9
+    if np.linalg.norm(V2) > 1e-6:
+        assert abs(n @ V2) / np.linalg.norm(V2) < 1e-9
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.15])
+def test_adaptive_gains_continuous_at_RR_and_bounded(rho):
+    RR, d_ie, floor = 0.2, 0.3, 0.01
+    ko_in, ke_in = av.adaptive_gains(d_ie, RR - 1e-9, RR, floor, rho)
+    ko_out, ke_out = av.adaptive_gains(d_ie, RR, RR, floor, rho)
+    assert (ko_out, ke_out) == (0.0, 1.0)
+    assert abs(ko_in) < 1e-6 and abs(ke_in - 1) < 1e-6
+    # Eq. (17) with rho = 0: k_o = √(d_ie/4d)(RR−d)/RR, k_e = d/RR
+    if rho == 0.0:
+        ko, ke = av.adaptive_gains(d_ie, 0.1, RR, floor, 0.0)
+        assert ko == pytest.approx(math.sqrt(0.3 / 0.4) * 0.5) and ke == pytest.approx(0.5)
+    ko_0, _ = av.adaptive_gains(d_ie, 0.0, RR, floor, rho)
+    assert np.isfinite(ko_0) and ko_0 <= math.sqrt(d_ie / (4 * floor)) * (1 + rho / (RR - rho))
+
+
+def test_projection_and_lever_rule_hand_case():
+    X1, X2 = np.zeros(3), np.array([0.0, 0.0, 1.0])
+    Xo = np.array([0.1, 0.0, 0.5])
+    t, Xm, dist = av.segment_projection(X1, X2, Xo)
+    assert t == pytest.approx(0.5) and np.allclose(Xm, [0, 0, 0.5]) and dist == pytest.approx(0.1)
+    # V1c = (0.1, 0, 0), V2c = (0, 0, −0.5): V3c ∝ +ŷ; δ = α_c d = 2 × 0.1; lever 1/t = 2
+    shift, ok = av.cable_setpoint_shift(X1, X2, Xo, 2.0, 0.05)
+    assert ok and np.allclose(shift, [0.0, 0.4, 0.0])
+    # beyond the attachment (t > 1) or at the anchor (t < t_min): not applicable, zero shift
+    assert not av.cable_setpoint_shift(X1, X2, np.array([0.1, 0, 1.5]), 2.0, 0.05)[1]
+    assert not av.cable_setpoint_shift(X1, X2, np.array([0.1, 0, 0.01]), 2.0, 0.05)[1]
+    # distance to the segment is to its nearest end beyond it
+    assert av.segment_projection(X1, X2, np.array([0.0, 0.3, 1.4]))[2] == pytest.approx(0.5)
+
+
+def test_obstacle_motion_static_moving_and_waypoints():
+    obs = (
+        Obstacle.static([1, 2, 3], 0.1),
+        Obstacle.moving([0, 0, 0], [-0.064, -0.22, 0.44], 0.025),  # Eq. (22)
+        Obstacle.path([1.0, 3.0], [[0, 0, 0], [2, 0, 0]], 0.05),
+    )
+    packed = pack_obstacles(obs)
+    for j, ob in enumerate(obs):
+        for t in (0.0, 0.5, 2.0, 4.0):
+            c, _ = av.obstacle_center(packed, j, t)
+            np.testing.assert_allclose(c, ob.center(t), atol=1e-14)
+    np.testing.assert_allclose(obs[1].center(0.5), [-0.032, -0.11, 0.22])
+    np.testing.assert_allclose(av.obstacle_center(packed, 2, 2.0)[0], [1, 0, 0])
+    np.testing.assert_allclose(av.obstacle_center(packed, 2, 2.0)[1], [1, 0, 0])
+
+
+def test_clearances_hand_case():
+    robot = cr.load_robot("icasbot")
+    X = np.array([0.0, 0.0, 0.3, 0, 0, 0])
+    packed = pack_obstacles((Obstacle.static([0.3, 0.0, 0.3], 0.025),))
+    ee, cab = av.clearances(X, 0.0, robot.anchors, robot.attachments, packed, robot.ee_radius)
+    assert ee[0] == pytest.approx(0.3 - robot.ee_radius - 0.025)
+    # cable 3 runs from (a/√3, a, 0) to (2b/√3, 0, 0.3): distance by the line formula
+    a1, a2 = robot.anchors[2], X[:3] + robot.attachments[2]
+    c = np.array([0.3, 0.0, 0.3])
+    t = np.clip((c - a1) @ (a2 - a1) / np.sum((a2 - a1) ** 2), 0, 1)
+    assert cab[0, 2] == pytest.approx(np.linalg.norm(c - (a1 + t * (a2 - a1))) - 0.025)
+
+
+def test_tension_feasible_blend_keeps_the_floor():
+    robot = cr.load_robot("icasbot")
+    model = robot.model(1.0)
+    X, Xd = np.array([0.0, 0.0, 0.3, 0, 0, 0]), np.zeros(6)
+    u_base = np.zeros(6)
+    u = np.array([0.0, 0.0, 30.0, 0, 0, 0])  # 30 m/s² downward: cables would have to push
+    assert feedback_linearization(X, Xd, u, model)[0].min() < 0
+    u2, lam, ok = tension_feasible_blend(X, Xd, u_base, u, model, 1.0)
+    T = feedback_linearization(X, Xd, u2, model)[0]
+    assert ok and 0 < lam < 1 and T.min() == pytest.approx(1.0, abs=1e-9)
+
+
+# -- bad input -------------------------------------------------------------------------------
+
+
+def test_obstacle_bad_input():
+    with pytest.raises(cr.ConfigError, match="radius: must be positive"):
+        Obstacle.static([0, 0, 0.3], -0.01)
+    with pytest.raises(cr.ConfigError, match="waypoints out of time order"):
+        Obstacle.path([0.0, 2.0, 1.0], [[0, 0, 0]] * 3, 0.02)
+    with pytest.raises(cr.ConfigError, match="velocity: .*non-finite"):
+        Obstacle.moving([0, 0, 0], [0, math.nan, 0], 0.02)
+    with pytest.raises(cr.ConfigError, match="law"):
+        AvoidanceSettings(0.2, 1.0, cr.LQRSettings(10, 1, 1), law="potential-field")
+
+
+def test_obstacle_overlapping_the_start_is_rejected():
+    sc = cr.load_scenario("sec32-ee-o1")
+    with pytest.raises(cr.PoseError, match="overlaps the end-effector sphere at the start"):
+        sc.with_changes(obstacles=(Obstacle.static(sc.start[:3] + [0.05, 0, 0], 0.025),))
+    with pytest.raises(cr.PoseError, match="overlaps cable"):
+        mid = 0.5 * (sc.robot.anchors[0] + sc.start[:3] + sc.robot.attachments[0])
+        sc.with_changes(obstacles=(Obstacle.static(mid, 0.02),))
+
+
+def test_scenario_file_obstacle_errors(tmp_path):
+    text = (cr.presets.resolve("sec32-ee-o1", "scenarios")).read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("radius = 0.025", "radius = 0.025\nwaypoints = [[0, 0, 0, 0]]"))
+    with pytest.raises(cr.ConfigError, match="either center"):
+        cr.load_scenario(bad)
+    bad.write_text(text.replace("safety_radius = 0.2 ", "safety_radus = 0.2 "))
+    with pytest.raises(cr.ConfigError, match="unknown field.*safety_radus"):
+        cr.load_scenario(bad)
+
+
+# -- the paper's cases -----------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def runs():
+    out = {}
+    for name in ("sec32-ee-o1", "sec32-cable", "sec33-moving"):
+        sc = cr.load_scenario(name)
+        out[name] = (
+            sc,
+            cr.simulate(sc, avoidance=False, warn=False),
+            cr.simulate(sc, warn=False),
+        )
+    return out
+
+
+def test_o1_collides_without_avoidance_and_is_bypassed_with(runs):
+    sc, off, on = runs["sec32-ee-o1"]
+    assert off.summary["obstacles"]["collided"] and off.summary["obstacles"]["min_clearance"] < 0
+    o = on.summary["obstacles"]
+    assert not o["collided"] and o["min_clearance"] >= 0.025
+    assert on.summary["min_tension"] > 0  # no slack was needed to get round
+
+
+def test_moving_obstacle_is_bypassed(runs):
+    sc, off, on = runs["sec33-moving"]
+    o = on.summary["obstacles"]
+    assert o["min_clearance"] >= 0.025 and not o["collided"]
+    assert on.summary["final_position_error_norm"] < 0.03  # the Section 3.1 sag, not avoidance
+
+
+def test_cable_case_keeps_the_cable_off_the_obstacle(runs):
+    sc, off, on = runs["sec32-cable"]
+    o = on.summary["obstacles"]
+    assert o["min_cable_clearance"] > off.summary["obstacles"]["min_cable_clearance"] + 0.01
+    # the goal pose itself holds cable 1 only this far from the obstacle: the run cannot beat it
+    _, cab = av.clearances(
+        on.X[-1], on.t[-1], sc.robot.anchors, sc.robot.attachments, sc.packed_obstacles(),
+        sc.robot.ee_radius,
+    )  # fmt: skip
+    assert o["min_cable_clearance"] >= cab.min() - 1e-3
+    assert on.summary["final_position_error_norm"] < 0.02
+
+
+def test_paper_law_is_available_and_differs(runs):
+    sc, _, guarded = runs["sec32-ee-o1"]
+    paper = cr.simulate(
+        sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, law="paper", alpha=1.0)),
+        warn=False,
+    )
+    assert paper.summary["obstacles"]["avoidance"] == "on"
+    assert not np.allclose(paper.X, guarded.X)
+
+
+def test_stop_on_collision():
+    sc = cr.load_scenario("sec32-ee-o1").with_changes(stop_on_collision=True)
+    r = cr.simulate(sc, avoidance=False, warn=False)
+    assert r.summary["status"] == "collision"
+    assert r.t[-1] == pytest.approx(r.summary["obstacles"]["first_collision_time"])

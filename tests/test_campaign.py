@@ -1,0 +1,28 @@
+"""The randomised avoidance campaign (README: success rate)."""
+
+import pytest
+
+from cablerobot.campaign import draw_cases, run_campaign, summarize_campaign
+
+
+@pytest.fixture(scope="module")
+def campaign():
+    cases = draw_cases(200)
+    return cases, summarize_campaign(run_campaign(cases))
+
+
+def test_draws_are_reproducible_and_mixed(campaign):
+    cases, _ = campaign
+    again = draw_cases(10)
+    assert [c.center for c in again] == [c.center for c in cases[:10]]
+    assert sum(c.moving for c in cases) == 100
+    assert sum(c.offset == 0.0 for c in cases) >= 40  # collinear: the V1 × V2 degenerate case
+
+
+def test_guarded_law_success_rate(campaign):
+    _, s = campaign
+    # Measured 185 / 200 (92.5 %) with seed 20261213; the issue asks for 95 % and this falls
+    # short (see README). The bound guards against regressions of the law as it stands.
+    assert s["runs"] == 200
+    assert s["success_rate"] >= 0.92
+    assert s["static_successes"] >= 97
