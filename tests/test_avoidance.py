@@ -16,7 +16,7 @@ vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
 
 @given(vec, vec, vec)
 def test_tangent_is_unit_and_perpendicular_to_obstacle_direction(V1, V2, V1f):
-    n, case = av.tangent_direction(V1, V2, V1f)
+    n, _ = av.tangent_direction(V1, V2, V1f)
     assert np.all(np.isfinite(n))
     assert abs(np.linalg.norm(n) - 1) < 1e-12
     if np.linalg.norm(V2) > 1e-9:
@@ -121,11 +121,11 @@ def test_tension_feasible_blend_keeps_the_floor():
 
 
 def test_obstacle_bad_input():
-    with pytest.raises(cr.ConfigError, match="radius: must be positive"):
+    with pytest.raises(cr.ConfigError, match=r"radius: must be positive"):
         Obstacle.static([0, 0, 0.3], -0.01)
     with pytest.raises(cr.ConfigError, match="waypoints out of time order"):
         Obstacle.path([0.0, 2.0, 1.0], [[0, 0, 0]] * 3, 0.02)
-    with pytest.raises(cr.ConfigError, match="velocity: .*non-finite"):
+    with pytest.raises(cr.ConfigError, match=r"velocity: .*non-finite"):
         Obstacle.moving([0, 0, 0], [0, math.nan, 0], 0.02)
     with pytest.raises(cr.ConfigError, match="law"):
         AvoidanceSettings(0.2, 1.0, cr.LQRSettings(10, 1, 1), law="potential-field")
@@ -134,7 +134,7 @@ def test_obstacle_bad_input():
 def test_obstacle_overlapping_the_start_is_rejected():
     sc = cr.load_scenario("sec32-ee-o1")
     with pytest.raises(cr.PoseError, match="overlaps the end-effector sphere at the start"):
-        sc.with_changes(obstacles=(Obstacle.static(sc.start[:3] + [0.05, 0, 0], 0.025),))
+        sc.with_changes(obstacles=(Obstacle.static(sc.start[:3] + np.array([0.05, 0, 0]), 0.025),))
     with pytest.raises(cr.PoseError, match="overlaps cable"):
         mid = 0.5 * (sc.robot.anchors[0] + sc.start[:3] + sc.robot.attachments[0])
         sc.with_changes(obstacles=(Obstacle.static(mid, 0.02),))
@@ -147,7 +147,7 @@ def test_scenario_file_obstacle_errors(tmp_path):
     with pytest.raises(cr.ConfigError, match="either center"):
         cr.load_scenario(bad)
     bad.write_text(text.replace("safety_radius = 0.2 ", "safety_radus = 0.2 "))
-    with pytest.raises(cr.ConfigError, match="unknown field.*safety_radus"):
+    with pytest.raises(cr.ConfigError, match=r"unknown field.*safety_radus"):
         cr.load_scenario(bad)
 
 
@@ -168,7 +168,7 @@ def runs():
 
 
 def test_o1_collides_without_avoidance_and_is_bypassed_with(runs):
-    sc, off, on = runs["sec32-ee-o1"]
+    _, off, on = runs["sec32-ee-o1"]
     assert off.summary["obstacles"]["collided"] and off.summary["obstacles"]["min_clearance"] < 0
     o = on.summary["obstacles"]
     assert not o["collided"] and o["min_clearance"] >= 0.025
@@ -176,7 +176,7 @@ def test_o1_collides_without_avoidance_and_is_bypassed_with(runs):
 
 
 def test_moving_obstacle_is_bypassed(runs):
-    sc, off, on = runs["sec33-moving"]
+    _, _, on = runs["sec33-moving"]
     o = on.summary["obstacles"]
     assert o["min_clearance"] >= 0.025 and not o["collided"]
     assert on.summary["final_position_error_norm"] < 0.03  # the Section 3.1 sag, not avoidance
