@@ -112,9 +112,12 @@ def test_tension_feasible_blend_keeps_the_floor():
     u_base = np.zeros(6)
     u = np.array([0.0, 0.0, 30.0, 0, 0, 0])  # 30 m/s² downward: cables would have to push
     assert feedback_linearization(X, Xd, u, model)[0].min() < 0
-    u2, lam, ok = tension_feasible_blend(X, Xd, u_base, u, model, 1.0)
-    T = feedback_linearization(X, Xd, u2, model)[0]
+    u2, T2, tau2, lam, ok = tension_feasible_blend(X, Xd, u_base, u, model, 1.0)
+    T, tau, _ = feedback_linearization(X, Xd, u2, model)
     assert ok and 0 < lam < 1 and T.min() == pytest.approx(1.0, abs=1e-9)
+    # the blend's tensions and torques are those of the blended command (affine in it)
+    np.testing.assert_allclose(T2, T, atol=1e-9)
+    np.testing.assert_allclose(tau2, tau, atol=1e-12)
 
 
 # -- bad input -------------------------------------------------------------------------------

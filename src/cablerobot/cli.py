@@ -34,11 +34,12 @@ def print_summary(s, out=None):
     print(f"final pose    {_fmt_pose(s['final_pose'])}", file=out)
     print(f"goal          {_fmt_pose(s['goal'])}", file=out)
     print(f"final error   {s['final_position_error_norm']:.4g} m (position norm)", file=out)
+    share = s["peak_torque_share"]
+    share = "beyond the no-load speed" if share is None else f"{100 * share:.0f} %"
     print(
         f"peak torque   {s['peak_torque']:.3f} N·m (motor {s['peak_torque_motor']}, "
         f"t = {s['peak_torque_time']:.3f} s); peak share of motor envelope "
-        f"{100 * s['peak_torque_share']:.0f} % (motor {s['peak_torque_share_motor']}, "
-        f"t = {s['peak_torque_share_time']:.3f} s)",
+        f"{share} (motor {s['peak_torque_share_motor']}, t = {s['peak_torque_share_time']:.3f} s)",
         file=out,
     )
     print(
@@ -67,9 +68,13 @@ def _cmd_simulate(args):
     sc = load_scenario(args.scenario)
     if args.plant:
         sc = sc.with_changes(plant=args.plant)
+    avoid = not args.no_avoidance
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SlackCableWarning)  # printed in the summary instead
-        result = simulate(sc, payload=args.payload)
+        result = simulate(sc, payload=args.payload, avoidance=avoid)
+        other = None
+        if sc.obstacles and sc.avoidance is not None and not args.no_figures:
+            other = simulate(sc, payload=args.payload, avoidance=not avoid)
     out = Path(args.out or Path("runs") / sc.name)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(result, out / "results.csv")
@@ -79,9 +84,52 @@ def _cmd_simulate(args):
         plots.plot_pose(runs, out / "pose.png", goal=sc.goal, title=f"{sc.name}: pose")
         plots.plot_speed_accel(runs, out / "fig5_velocity_acceleration.png")
         plots.plot_torques(runs, out / "fig4_motor_torques.png", robot=sc.robot)
+        if sc.obstacles:
+            labelled = [("avoidance " + ("on" if avoid else "off"), result)]
+            if other is not None:
+                labelled.append(("avoidance " + ("off" if avoid else "on"), other))
+            plots.plot_paths_3d(labelled, out / "fig6_paths_3d.png", sc)
+            plots.plot_clearance(labelled, out / "fig9_clearance.png")
+            plots.plot_torques(labelled, out / "fig7_torques_with_without_avoidance.png",
+                               robot=sc.robot, t_max=3.0)  # fmt: skip
     print_summary(result.summary)
+    o = result.summary.get("obstacles")
+    if o:
+        print(
+            f"clearance     min {o['min_clearance']:+.4f} m "
+            f"(end-effector {o['min_ee_clearance']:+.4f}"
+            f", cable {o['min_cable_clearance']:+.4f}, cable {o['min_cable_clearance_cable']}); "
+            f"avoidance {o['avoidance']}; "
+            + (f"COLLISION: {o['first_collision']} at t = {o['first_collision_time']:.3f} s"
+               if o["collided"] else "no collision")
+        )  # fmt: skip
+        if other is not None:
+            base = other.summary["peak_torque"] if avoid else result.summary["peak_torque"]
+            peak = result.summary["peak_torque"] if avoid else other.summary["peak_torque"]
+            print(f"torque        peak with avoidance / without: {peak / base - 1:+.1%}")
     print(f"wrote         {out}/")
     return 0 if result.ok else 1
+
+
+def _cmd_campaign(args):
+    import json
+
+    from .campaign import draw_cases, run_campaign, summarize_campaign
+
+    cases = draw_cases(args.runs, seed=args.seed)
+    s = summarize_campaign(run_campaign(cases, law=args.law, n_workers=args.workers))
+    print(
+        f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
+        f"{s['collisions']} collisions, {s['final_error_over_1cm']} final errors ≥ 1 cm, "
+        f"{s['slack_runs']} runs with a slack cable"
+    )
+    for f in s["failures"]:
+        kind = "moving" if f["moving"] else "static"
+        why = f["first_collision"] or f"final error {f['final_error']:.3f} m"
+        print(f"  case {f['index']:4d} ({kind}): {why}")
+    if args.out:
+        Path(args.out).write_text(json.dumps(s, indent=2) + "\n")
+    return 0
 
 
 def build_parser():
@@ -107,7 +155,24 @@ def build_parser():
     s.add_argument("--payload", type=float, help="override the carried payload [kg]")
     s.add_argument("--plant", choices=["tension", "motor"], help="override the plant model")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    s.add_argument(
+        "--no-avoidance", action="store_true",
+        help="run the plain regulator past the obstacles (they are still monitored)",
+    )  # fmt: skip
     s.set_defaults(func=_cmd_simulate)
+
+    s = sub.add_parser(
+        "campaign",
+        help="randomised obstacle-avoidance campaign on ICaSbot (success rate)",
+        description="Random start/goal poses with one static or crossing obstacle on or near "
+        "the straight segment; success = no collision and final error below 1 cm.",
+    )
+    s.add_argument("--runs", type=int, default=200, help="number of cases (default 200)")
+    s.add_argument("--seed", type=int, default=20261213, help="random seed")
+    s.add_argument("--law", choices=["guarded", "paper"], default="guarded")
+    s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    s.add_argument("--out", help="write the summary as JSON to this file")
+    s.set_defaults(func=_cmd_campaign)
     return p
 
 

@@ -83,3 +83,89 @@ def plot_torques(runs, path, robot=None, title="Motor torques (paper Fig. 4 righ
     axes[0, 0].legend(fontsize=7, ncol=2)
     fig.suptitle(title + ("" if robot is None else " — dotted: upper envelope τ_s(1 − β̇/ω_n)"))
     return _save(fig, path)
+
+
+def _sphere(ax, center, radius, color, alpha):
+    u, v = np.mgrid[0 : 2 * np.pi : 24j, 0 : np.pi : 12j]
+    ax.plot_surface(
+        center[0] + radius * np.cos(u) * np.sin(v),
+        center[1] + radius * np.sin(u) * np.sin(v),
+        center[2] + radius * np.cos(v),
+        color=color, alpha=alpha, linewidth=0,
+    )  # fmt: skip
+
+
+def _set_equal(ax, pts):
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    c, r = (lo + hi) / 2, (hi - lo).max() / 2
+    ax.set_xlim(c[0] - r, c[0] + r)
+    ax.set_ylim(c[1] - r, c[1] + r)
+    ax.set_zlim(c[2] + r, c[2] - r)  # z down, as in the paper's frame
+
+
+def plot_paths_3d(runs, path, scenario, instants=(0.0, 0.5, 1.0), title="Paths (paper Fig. 6, 8)"):
+    """End-effector paths in 3-D with obstacles, safety spheres and cables at chosen instants.
+
+    Parameters
+    ----------
+    runs : sequence of (str, Result)
+    scenario : Scenario
+        For the robot's anchors and the obstacles.
+    instants : sequence of float
+        Times [s] at which the cables of the first run are drawn.
+    """
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the projection)
+
+    from .core.rotation import rotation_matrix
+
+    fig = plt.figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    pts = [scenario.robot.anchors]
+    for label, r in runs:
+        ax.plot(r.X[:, 0], r.X[:, 1], r.X[:, 2], label=label)
+        pts.append(r.X[:, :3])
+    RR = scenario.avoidance.safety_radius if scenario.avoidance else None
+    label0, r0 = runs[0]
+    for j, ob in enumerate(scenario.obstacles):
+        tc = min(instants[-1], r0.t[-1])
+        c = ob.center(tc)
+        _sphere(ax, c, ob.radius, "red", 0.8)
+        if RR:
+            _sphere(ax, c, RR, "orange", 0.08)
+        if np.any(ob.velocity) or len(ob.times) > 1:
+            track = np.array([ob.center(t) for t in np.linspace(0, r0.t[-1], 50)])
+            ax.plot(*track.T, "r:", lw=1, label=f"obstacle {j + 1} path" if j == 0 else None)
+    for ti in instants:
+        k = min(round(ti / (r0.t[1] - r0.t[0])), len(r0.t) - 1) if len(r0.t) > 1 else 0
+        X = r0.X[k]
+        R = rotation_matrix(X[3:6])
+        for a, b in zip(scenario.robot.anchors, scenario.robot.attachments, strict=True):
+            tip = X[:3] + R @ b
+            ax.plot(*np.c_[a, tip], color="gray", lw=0.7)
+        _sphere(ax, X[:3], scenario.robot.ee_radius, "tab:blue", 0.15)
+    ax.scatter(*scenario.goal[:3], color="k", marker="x", label="goal")
+    _set_equal(ax, np.vstack(pts))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m] (down)")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(f"{title}; cables of '{label0}' at t = {', '.join(f'{t:g}' for t in instants)} s",
+                 fontsize=9)  # fmt: skip
+    return _save(fig, path)
+
+
+def plot_clearance(runs, path, title="Clearance to the obstacles (paper Fig. 9 left)"):
+    """Smallest clearance of the end-effector sphere and of any cable, against time."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    for label, r in runs:
+        a1.plot(r.t, r.avoidance["ee_clearance"].min(axis=1), label=label)
+        a2.plot(r.t, r.avoidance["cable_clearance"].min(axis=(1, 2)), label=label)
+    for ax, name in ((a1, "end-effector sphere"), (a2, "closest cable")):
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    a1.set_ylabel("clearance [m]")
+    fig.suptitle(title)
+    return _save(fig, path)

@@ -231,7 +231,10 @@ def summarize(sc, t, X, Xd, Xdd, T, Tc, tau, omega, status):
         "peak_torque": float(np.abs(tau[peak])),
         "peak_torque_motor": int(peak[1]) + 1,
         "peak_torque_time": float(t[peak[0]]),
-        "peak_torque_share": float(share[ipeak_share]),
+        # inf: a torque the motor cannot give at that speed at all (beyond its no-load speed)
+        "peak_torque_share": float(share[ipeak_share]) if np.isfinite(share[ipeak_share]) else None,
+        "torque_envelope_violated": bool(np.any(share > 1.0)),
+        "beyond_no_load_speed": bool(np.any(np.abs(omega) >= sc.robot.no_load_speed)),
         "peak_torque_share_motor": int(ipeak_share[1]) + 1,
         "peak_torque_share_time": float(t[ipeak_share[0]]),
         "min_tension": float(T[imin]),

@@ -236,6 +236,70 @@ def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min):
 
 
 @njit(cache=True)
+def scene_geometry(X, t, anchors, attachments, obstacles):
+    """Geometry shared by the avoidance law and the clearance log, computed once per sample.
+
+    Returns
+    -------
+    centers, velocities : ndarray, shape (m, 3)
+        Obstacle centres [m] and velocities [m/s] at ``t``.
+    tips : ndarray, shape (n, 3)
+        Cable attachment points, world frame [m].
+    tpar : ndarray, shape (m, n)
+        Projection parameter of each obstacle centre on each cable (Eq. (12)).
+    dist : ndarray, shape (m, n)
+        Distance from each obstacle centre to each cable segment [m].
+    """
+    m = obstacles[0].shape[0]
+    n = anchors.shape[0]
+    R = rotation_matrix(X[3:6])
+    tips = np.empty((n, 3))
+    for i in range(n):
+        for k in range(3):
+            tips[i, k] = (
+                X[k] + R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1]
+                + R[k, 2] * attachments[i, 2]
+            )  # fmt: skip
+    centers = np.empty((m, 3))
+    velocities = np.empty((m, 3))
+    tpar = np.empty((m, n))
+    dist = np.empty((m, n))
+    for j in range(m):
+        c, v = obstacle_center(obstacles, j, t)
+        centers[j] = c
+        velocities[j] = v
+        for i in range(n):
+            d0 = tips[i, 0] - anchors[i, 0]
+            d1 = tips[i, 1] - anchors[i, 1]
+            d2 = tips[i, 2] - anchors[i, 2]
+            o0 = c[0] - anchors[i, 0]
+            o1 = c[1] - anchors[i, 1]
+            o2 = c[2] - anchors[i, 2]
+            dd = d0 * d0 + d1 * d1 + d2 * d2
+            tt = 0.0 if dd == 0.0 else (o0 * d0 + o1 * d1 + o2 * d2) / dd
+            tpar[j, i] = tt
+            tc = min(max(tt, 0.0), 1.0)
+            e0, e1, e2 = o0 - tc * d0, o1 - tc * d1, o2 - tc * d2
+            dist[j, i] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    return centers, velocities, tips, tpar, dist
+
+
+@njit(cache=True)
+def clearances_from(X, geometry, radius, r_ee):
+    """Signed clearances from :func:`scene_geometry` (see :func:`clearances`)."""
+    centers, dist = geometry[0], geometry[4]
+    m, n = dist.shape
+    ee = np.empty(m)
+    cab = np.empty((m, n))
+    for j in range(m):
+        e0, e1, e2 = X[0] - centers[j, 0], X[1] - centers[j, 1], X[2] - centers[j, 2]
+        ee[j] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r_ee - radius[j]
+        for i in range(n):
+            cab[j, i] = dist[j, i] - radius[j]
+    return ee, cab
+
+
+@njit(cache=True)
 def clearances(X, t, anchors, attachments, obstacles, r_ee):
     """Signed clearances of the end-effector sphere and of every cable to every obstacle.
 
@@ -246,21 +310,8 @@ def clearances(X, t, anchors, attachments, obstacles, r_ee):
     cab : ndarray, shape (m, n)
         Distance from the obstacle centre to the cable segment minus ``r_o`` [m].
     """
-    radius = obstacles[0]
-    m = radius.shape[0]
-    n = anchors.shape[0]
-    R = rotation_matrix(X[3:6])
-    ee = np.empty(m)
-    cab = np.empty((m, n))
-    p = X[0:3]
-    for j in range(m):
-        c, _ = obstacle_center(obstacles, j, t)
-        ee[j] = _norm(p - c) - r_ee - radius[j]
-        for i in range(n):
-            X2 = p + matvec(R, attachments[i])
-            _, _, dist = segment_projection(anchors[i], X2, c)
-            cab[j, i] = dist - radius[j]
-    return ee, cab
+    geometry = scene_geometry(X, t, anchors, attachments, obstacles)
+    return clearances_from(X, geometry, obstacles[0], r_ee)
 
 
 @njit(cache=True)
@@ -370,12 +421,16 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
     constant-velocity closest approach is at ``τ* = −r·w/‖w‖²`` with miss vector
     ``m = r + τ* w``. If ``0 < τ* < horizon`` and ``‖m‖ < rho``, the lateral acceleration
     ``2 (rho − ‖m‖)/τ*²`` along ``m̂`` (perpendicular to ``w``) opens the miss to ``rho`` by then;
-    it acts through the lever factor ``lam`` and is capped at ``a_max``. A head-on approach
-    (``m ≈ 0``) dodges along ``prefer``'s component perpendicular to ``w``.
+    it acts through the lever factor ``lam`` and is capped at ``a_max``; relative speeds below
+    ``CLOSING_SPEED`` are left to :func:`guard_threat` (a prediction would only chatter). A
+    head-on approach (``m ≈ 0``) dodges along ``prefer``'s component
+    perpendicular to ``w``.
     """
     ww = w_vec[0] * w_vec[0] + w_vec[1] * w_vec[1] + w_vec[2] * w_vec[2]
-    if ww < 1e-8:
-        return
+    if ww < CLOSING_SPEED * CLOSING_SPEED:
+        return  # creeping: the approach bound handles it; a prediction would only chatter
+    if _norm(r_vec) <= rho and ww < (5.0 * CLOSING_SPEED) ** 2:
+        return  # creeping inside the standoff: the approach bound holds it; a dodge would chatter
     tau = -(r_vec[0] * w_vec[0] + r_vec[1] * w_vec[1] + r_vec[2] * w_vec[2]) / ww
     if tau <= 0.0 or tau >= horizon:
         return
@@ -398,7 +453,27 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
 
 
 @njit(cache=True)
+def _add_threat(row, e_hat, lam, k_e, gap, r_vec, w_vec, rho):
+    """Fill one row of the threat buffer (layout in :func:`avoidance_input_from`)."""
+    row[0:3] = e_hat
+    row[3] = w_vec[0] * e_hat[0] + w_vec[1] * e_hat[1] + w_vec[2] * e_hat[2]
+    row[4] = lam
+    row[5] = k_e
+    row[6] = gap
+    row[7:10] = r_vec
+    row[10:13] = w_vec
+    row[13] = rho
+
+
+@njit(cache=True)
 def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacles, avoid):
+    """:func:`avoidance_input_from` with the scene geometry computed here."""
+    geometry = scene_geometry(X, t, anchors, attachments, obstacles)
+    return avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, geometry)
+
+
+@njit(cache=True)
+def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, geometry):
     """Combined regulator input: main set point plus every active avoidance term (Eq. (11), (17)).
 
     Outside every safety sphere this is ``u* = −K [X − X_f; Ẋ]`` (Eq. (5)). Each threat
@@ -447,19 +522,14 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
     k_e = 1.0
     u_avoid = np.zeros(6)
     # guarded law: threats whose approach is bounded once every signal is summed
+    # one row per threat: ê (0:3), v_c (3), λ (4), k_e (5), gap (6), r (7:10), w (10:13), ρ (13)
     n_thr = 0
-    thr_e = np.empty((m * (n + 1), 3))
-    thr_v = np.empty(m * (n + 1))
-    thr_lam = np.empty(m * (n + 1))
-    thr_ke = np.empty(m * (n + 1))
-    thr_gap = np.empty(m * (n + 1))
-    thr_r = np.empty((m * (n + 1), 3))
-    thr_w = np.empty((m * (n + 1), 3))
-    thr_rho = np.empty(m * (n + 1))
+    thr = np.empty((m * (n + 1), 14))
     target = X_goal.copy()
-    R = rotation_matrix(X[3:6])
+    centers, velocities, tips, tpar, dists = geometry
     for j in range(m):
-        c, vo = obstacle_center(obstacles, j, t)
+        c = centers[j]
+        vo = velocities[j]
         V2 = c - p
         d_oe = _norm(V2)
         closing = np.dot(v - vo, V2) > CLOSING_SPEED * d_oe
@@ -470,14 +540,8 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
                 _, _, d_path = segment_projection(p, X_goal[0:3], c)
                 ahead = d_path < rho
                 k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
-                thr_e[n_thr] = V2 / max(d_oe, 1e-12)
-                thr_v[n_thr] = np.dot(v - vo, thr_e[n_thr])
-                thr_lam[n_thr] = 1.0
-                thr_ke[n_thr] = k_e_j
-                thr_gap[n_thr] = max(d_oe - rho, d_floor)
-                thr_r[n_thr] = p - c
-                thr_w[n_thr] = v - vo
-                thr_rho[n_thr] = rho
+                _add_threat(thr[n_thr], V2 / max(d_oe, 1e-12), 1.0, k_e_j,
+                            max(d_oe - rho, d_floor), p - c, v - vo, rho)  # fmt: skip
                 n_thr += 1
                 if ahead or closing:
                     n3 = slide_direction(V2, to_anchors, to_goal, V1, V1f)
@@ -499,10 +563,12 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
         if cables_on:
             ee_clear = d_oe - r_ee
             for i in range(n):
-                X2 = p + matvec(R, attachments[i])
-                tc, Xm, dist = segment_projection(anchors[i], X2, c)
+                dist = dists[j, i]
                 if dist >= RR:
                     continue
+                X2 = tips[i]
+                tc = tpar[j, i]
+                Xm = anchors[i] + tc * (X2 - anchors[i])
                 if guarded:
                     # Where the end-effector is the nearer part its own term acts instead. An
                     # anchored cable cannot go round an obstacle, only keep it on the side it
@@ -516,14 +582,8 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
                     # the approach fades over one margin above the standoff (over the whole
                     # safety sphere it would slow every goal that lies near a cable)
                     k_e_j = min(max((dist - rho) / max(margin, d_floor), 0.0), 1.0)
-                    thr_e[n_thr] = (c - Xm) / dist
-                    thr_v[n_thr] = np.dot(tc * v - vo, thr_e[n_thr])
-                    thr_lam[n_thr] = tc
-                    thr_ke[n_thr] = k_e_j
-                    thr_gap[n_thr] = max(dist - rho, d_floor)
-                    thr_r[n_thr] = Xm - c
-                    thr_w[n_thr] = tc * v - vo
-                    thr_rho[n_thr] = rho
+                    _add_threat(thr[n_thr], (c - Xm) / dist, tc, k_e_j,
+                                max(dist - rho, d_floor), Xm - c, tc * v - vo, rho)  # fmt: skip
                     n_thr += 1
                     cable_active[j, i] = 1.0
                     continue
@@ -538,8 +598,9 @@ def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacle
                 cable_active[j, i] = 1.0
     u = k_e * u_main + u_avoid
     for q in range(n_thr):
-        dodge_threat(u, thr_r[q], thr_w[q], thr_lam[q], thr_rho[q], DODGE_HORIZON, a_max,
-                     to_anchors)  # fmt: skip
+        row = thr[q]
+        dodge_threat(u, row[7:10], row[10:13], row[4], row[13], DODGE_HORIZON, a_max, to_anchors)
     for q in range(n_thr):
-        guard_threat(u, thr_v[q], thr_e[q], thr_lam[q], thr_ke[q], thr_gap[q], a_max)
+        row = thr[q]
+        guard_threat(u, row[3], row[0:3], row[4], row[5], row[6], a_max)
     return u, u_main, ee_active, cable_active, setpoints

@@ -77,28 +77,36 @@ def feedback_linearization(X, Xd, v, model_hat):
 def tension_feasible_blend(X, Xd, u_base, u, model_hat, floor):
     """Largest share of ``u − u_base`` whose commanded tensions stay at or above ``floor``.
 
-    Commanded tensions are affine in the commanded acceleration (Eq. (6)), so along
-    ``u_base + λ (u − u_base)`` they are ``T(λ) = T_base + λ (T_u − T_base)`` and the largest
-    feasible ``λ ∈ [0, 1]`` follows cable by cable. Where ``u_base`` itself commands a tension
-    below the floor, that cable does not limit ``λ`` (the base command is not this function's
-    to change).
+    Commanded tensions and torques are affine in the commanded acceleration (Eq. (6)), so
+    along ``u_base + λ (u − u_base)`` they are ``T(λ) = T_base + λ (T_u − T_base)`` (and
+    likewise ``τ``), and the largest feasible ``λ ∈ [0, 1]`` follows cable by cable. Where
+    ``u_base`` itself commands a tension below the floor, that cable does not limit ``λ`` (the
+    base command is not this function's to change).
 
     Returns
     -------
     u_out : ndarray, shape (6,)
         ``u_base + λ (u − u_base)``.
+    T, tau : ndarray, shape (6,)
+        Commanded tensions [N] and motor torques [N·m] of ``u_out`` (Eq. (6)).
     lam : float
         The share kept, in [0, 1].
     ok : bool
         False if ``S_J`` is singular.
     """
-    T_u, _, ok1 = feedback_linearization(X, Xd, u, model_hat)
+    T_u, tau_u, ok1 = feedback_linearization(X, Xd, u, model_hat)
     if T_u.min() >= floor:
-        return u, 1.0, ok1
-    T_b, _, ok2 = feedback_linearization(X, Xd, u_base, model_hat)
+        return u, T_u, tau_u, 1.0, ok1
+    T_b, tau_b, ok2 = feedback_linearization(X, Xd, u_base, model_hat)
     lam = 1.0
     for i in range(T_u.shape[0]):
         if T_u[i] < floor and T_b[i] >= floor:
             lam = min(lam, (T_b[i] - floor) / (T_b[i] - T_u[i]))
     lam = max(lam, 0.0)
-    return u_base + lam * (u - u_base), lam, ok1 and ok2
+    return (
+        u_base + lam * (u - u_base),
+        T_b + lam * (T_u - T_b),
+        tau_b + lam * (tau_u - tau_b),
+        lam,
+        ok1 and ok2,
+    )

@@ -18,7 +18,7 @@ fourth-order Runge–Kutta scheme at step ``dt``.
 import numpy as np
 from numba import njit
 
-from .avoidance import LAW_GUARDED, avoidance_input, clearances
+from .avoidance import LAW_GUARDED, avoidance_input_from, clearances_from, scene_geometry
 from .control import feedback_linearization, tension_feasible_blend
 from .dynamics import forward_dynamics
 from .kinematics import cable_state
@@ -161,6 +161,7 @@ def run_closed_loop(
     setp = np.full((n_obs, 3), np.nan)
     r_ee = avoid[7]
     r = plant[5]
+    geometry = scene_geometry(X0, 0.0, plant[0], plant[1], obstacles)
     X = X0.copy()
     Xd = Xd0.copy()
     tau = np.zeros(n)
@@ -168,14 +169,19 @@ def run_closed_loop(
     status = STATUS_OK
     k = 0
     while True:
+        if n_obs > 0:
+            # one geometry per sample serves the law (model) and the log (plant); they differ
+            # only if the model's geometry differs, which Scenario does not allow
+            geometry = scene_geometry(X, k * dt, plant[0], plant[1], obstacles)
         if k % ctrl_every == 0:
-            u, u_main, ee_act, cab_act, setp = avoidance_input(
-                k * dt, X, Xd, X0, X_goal, K, model_hat[0], model_hat[1], obstacles, avoid
+            u, u_main, ee_act, cab_act, setp = avoidance_input_from(
+                X, Xd, X0, X_goal, K, model_hat[0], obstacles, avoid, geometry
             )
-            if avoid[9] == LAW_GUARDED:
+            if avoid[9] == LAW_GUARDED and n_obs > 0:
                 # the avoidance contribution never asks a cable to push (below the floor)
-                u, _, _ = tension_feasible_blend(X, Xd, u_main, u, model_hat, avoid[12])
-            Tc, tau, okc = feedback_linearization(X, Xd, u, model_hat)
+                u, Tc, tau, _, okc = tension_feasible_blend(X, Xd, u_main, u, model_hat, avoid[12])
+            else:
+                Tc, tau, okc = feedback_linearization(X, Xd, u, model_hat)
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
         if status == STATUS_OK and not (_all_finite(tau) and _all_finite(Tc)):
@@ -202,9 +208,10 @@ def run_closed_loop(
         else:
             Ltau[k] = tau
         Lw[k] = omega
-        ce, cc = clearances(X, k * dt, plant[0], plant[1], obstacles, r_ee)
-        Lce[k] = ce
-        Lcc[k] = cc
+        if n_obs > 0:
+            ce, cc = clearances_from(X, geometry, obstacles[0], r_ee)
+            Lce[k] = ce
+            Lcc[k] = cc
         Lae[k] = ee_act
         Lac[k] = cab_act
         Lsp[k] = setp
