@@ -111,6 +111,52 @@ def _cmd_simulate(args):
     return 0 if result.ok else 1
 
 
+def _cmd_dlcc(args):
+    import json
+
+    from . import plots
+    from .dlcc import dlcc, optimize_gains, print_progress, static_goal_bound
+    from .scenario_file import load_scenario
+    from .simulation import simulate
+
+    sc = load_scenario(args.scenario)
+    out = Path(args.out or Path("runs") / f"{sc.name}-dlcc")
+    out.mkdir(parents=True, exist_ok=True)
+    report = {"scenario": sc.name, "controller": sc.regulator.describe()}
+    if args.optimize:
+        g = optimize_gains(sc, progress=print_progress)
+        print(g.describe())
+        sc = sc.with_changes(regulator=g.best)
+        report["gain_search"] = g.table
+        report["optimized_controller"] = g.best.describe()
+    res = dlcc(sc, resolution=args.resolution, max_payload=args.max_payload, step=args.step,
+               accuracy=args.accuracy, progress=print_progress)  # fmt: skip
+    print(res.describe())
+    bound = static_goal_bound(sc)
+    print(f"static torque at the goal reaches the stall torque at {bound:.3f} kg")
+    report.update(
+        dlcc=res.dlcc,
+        resolution=res.resolution,
+        runs=res.runs,
+        binding=None if res.binding is None else res.binding.describe(),
+        binding_constraint=None if res.binding is None else res.binding.constraint,
+        feasible_above=res.feasible_above,
+        static_goal_bound=bound,
+        notes=res.notes,
+        scan=[{"payload": e.payload, "feasible": e.feasible, "margins": e.margins,
+               "violations": [v.describe() for v in e.violations]} for e in res.scan],
+    )  # fmt: skip
+    (out / "dlcc.json").write_text(json.dumps(report, indent=2, default=float) + "\n")
+    if not args.no_figures:
+        at = simulate(sc, payload=res.dlcc, warn=False)
+        plots.plot_torque_envelope(at, sc.robot, out / "fig12_torque_envelope.png",
+                                   title=f"{sc.name}: torques at the DLCC, {res.dlcc:.2f} kg")  # fmt: skip
+        plots.plot_error_bound(at, sc.goal, args.accuracy, out / "fig11_error_bound.png")
+        plots.plot_margins(res.scan, out / "dlcc_margins.png")
+    print(f"wrote         {out}/")
+    return 0
+
+
 def _cmd_campaign(args):
     import json
 
@@ -160,6 +206,24 @@ def build_parser():
         help="run the plain regulator past the obstacles (they are still monitored)",
     )  # fmt: skip
     s.set_defaults(func=_cmd_simulate)
+
+    s = sub.add_parser(
+        "dlcc",
+        help="Dynamic Load Carrying Capacity of a scenario (paper Section 4)",
+        description="Largest payload that keeps the torque envelope, the final accuracy R_e, "
+        "positive tensions and (with obstacles) positive clearance along the motion: a "
+        "coarse scan over the cores, then bisection.",
+    )
+    s.add_argument("scenario", help="bundled scenario name or path")
+    s.add_argument("--resolution", type=float, default=0.01, help="kg (default 0.01)")
+    s.add_argument("--max-payload", type=float, default=8.0, help="kg (default 8)")
+    s.add_argument("--step", type=float, default=0.5, help="coarse scan step, kg (default 0.5)")
+    s.add_argument("--accuracy", type=float, default=0.01, help="R_e, m (default 0.01)")
+    s.add_argument("--optimize", action="store_true",
+                   help="first search the LQR weights that maximise the DLCC")  # fmt: skip
+    s.add_argument("--out", help="output folder (default runs/NAME-dlcc)")
+    s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    s.set_defaults(func=_cmd_dlcc)
 
     s = sub.add_parser(
         "campaign",

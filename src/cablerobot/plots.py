@@ -169,3 +169,69 @@ def plot_clearance(runs, path, title="Clearance to the obstacles (paper Fig. 9 l
     a1.set_ylabel("clearance [m]")
     fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_torque_envelope(result, robot, path, title="Motor torques and their envelopes"):
+    """Each motor's torque against its speed-dependent bounds (paper Fig. 12, 14 left)."""
+    n = result.torques.shape[1]
+    fig, axes = plt.subplots(2, (n + 1) // 2, figsize=(11, 5.5), sharex=True, squeeze=False)
+    lo, hi = robot.torque_envelope(result.omega)
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.axis("off")
+            continue
+        ax.plot(result.t, result.torques[:, i], label=f"τ{i + 1}")
+        ax.plot(result.t, hi[:, i], "r--", lw=0.8, label="τ_s(1 − β̇/ω_n)")
+        ax.plot(result.t, lo[:, i], "r:", lw=0.8, label="−τ_s(1 + β̇/ω_n)")
+        ax.set_ylim(-0.2, 1.2 * float(robot.stall_torque[i]))
+        ax.set_title(f"motor {i + 1}", fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def plot_error_bound(result, goal, R_e, path, title="Error against its bound (paper Fig. 11, 12)"):
+    """Position error norm against time with ``R_e``, and the path with the error sphere."""
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401
+
+    err = np.linalg.norm(result.X[:, :3] - goal[:3], axis=1)
+    fig = plt.figure(figsize=(11, 4.2))
+    a1 = fig.add_subplot(1, 2, 1)
+    a1.semilogy(result.t, np.maximum(err, 1e-6))
+    a1.axhline(R_e, color="r", ls="--", label=f"R_e = {R_e} m")
+    a1.set_xlabel("t [s]")
+    a1.set_ylabel("‖p − p_f‖ [m]")
+    a1.grid(alpha=0.3, which="both")
+    a1.legend(fontsize=8)
+    a2 = fig.add_subplot(1, 2, 2, projection="3d")
+    a2.plot(*result.X[:, :3].T)
+    _sphere(a2, goal[:3], R_e, "green", 0.3)
+    _set_equal(a2, np.vstack([result.X[:, :3], goal[None, :3]]))
+    a2.set_title("path and allowable-error sphere", fontsize=9)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def plot_margins(scan, path, title="Constraint margins against the payload"):
+    """Each constraint's margin along the coarse DLCC scan (positive: holds)."""
+    p = np.array([e.payload for e in scan])
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.6))
+    keys = (("torque", "torque: 1 − peak share of envelope"),
+            ("accuracy", "accuracy: R_e − final error [m]"),
+            ("tension", "tension: minimum [N]"))  # fmt: skip
+    for ax, (key, label) in zip(axes, keys, strict=True):
+        vals = np.array([e.margins[key] for e in scan], dtype=float)
+        vals[~np.isfinite(vals)] = np.nan
+        ax.plot(p, vals, "o-")
+        ax.axhline(0, color="k", lw=0.8)
+        bad = [e.payload for e in scan if not e.feasible]
+        for b in bad:
+            ax.axvline(b, color="r", alpha=0.15)
+        ax.set_xlabel("payload [kg]")
+        ax.set_title(label, fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.suptitle(title + " (red: infeasible payloads)")
+    return _save(fig, path)

@@ -1,0 +1,289 @@
+"""Dynamic Load Carrying Capacity (DLCC), paper Section 4.
+
+DLCC is the largest payload the end-effector can carry along the regulated motion while every
+constraint holds throughout (:func:`check_constraints`): motor torque inside the DC-motor
+envelope ``−τ_s(1 + β̇/ω_n) ≤ τ ≤ τ_s(1 − β̇/ω_n)``, final accuracy within ``R_e`` of the goal,
+positive cable tensions, positive obstacle clearance (when there are obstacles), and a run that
+completes. :func:`dlcc` follows the paper's incremental search (raise the load until the first
+violation), on a coarse grid run over the cores and refined by bisection; since feasibility
+need not be monotone in the payload, the whole grid is scanned and any feasible payload above
+the first violation is reported.
+"""
+
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConfigError
+from .parallel import pmap
+from .simulation import simulate, torque_share
+
+#: default final-accuracy bound R_e [m] (Table IV)
+R_E = 0.01
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One violated constraint: its name, the motor or cable (1-based), time [s] and size."""
+
+    constraint: str
+    index: int | None
+    time: float | None
+    value: float
+    detail: str
+
+    def describe(self):
+        """One line for people."""
+        where = "" if self.index is None else f" {self.index}"
+        when = "" if self.time is None else f" at t = {self.time:.3f} s"
+        return f"{self.constraint}{where}{when}: {self.detail}"
+
+
+def check_constraints(scenario, result, accuracy=R_E):
+    """Every DLCC constraint along one run.
+
+    Returns
+    -------
+    violations : list of Violation
+        In the order: run status, torque, tension, clearance, accuracy (empty if all hold).
+    margins : dict
+        ``torque`` (1 − peak share of the envelope), ``tension`` (min tension [N]),
+        ``accuracy`` (R_e − final position error [m]), ``clearance`` (min clearance [m] or
+        None): positive means the constraint holds with that much to spare.
+    """
+    s = result.summary
+    out = []
+    if not s["completed"]:
+        out.append(Violation("run", None, s["duration"], 0.0, s["message"]))
+    share = torque_share(scenario.robot, result.torques, result.omega)
+    over = share > 1.0
+    if over.any():
+        k = int(np.argmax(over.any(axis=1)))
+        i = int(np.argmax(share[k]))
+        value = float(share[k, i])
+        what = "beyond the no-load speed" if not np.isfinite(value) else f"{100 * value:.0f} %"
+        out.append(Violation("torque", i + 1, float(result.t[k]), value,
+                             f"τ = {result.torques[k, i]:+.3f} N·m is {what} of the motor "
+                             f"envelope at β̇ = {result.omega[k, i]:+.2f} rad/s"))  # fmt: skip
+    neg = result.tensions < 0
+    if neg.any():
+        k = int(np.argmax(neg.any(axis=1)))
+        i = int(np.argmin(result.tensions[k]))
+        out.append(Violation("tension", i + 1, float(result.t[k]), float(result.tensions[k, i]),
+                             f"cable tension {result.tensions[k, i]:.3g} N (slack)"))  # fmt: skip
+    clearance = None
+    if scenario.obstacles:
+        o = s["obstacles"]
+        clearance = o["min_clearance"]
+        if o["collided"]:
+            out.append(Violation("clearance", None, o["first_collision_time"], clearance,
+                                 f"collision: {o['first_collision']}"))  # fmt: skip
+    err = s["final_position_error_norm"]
+    if err > accuracy:
+        out.append(Violation("accuracy", None, float(result.t[-1]), err,
+                             f"final error {1000 * err:.1f} mm > R_e = {1000 * accuracy:.1f} mm"))  # fmt: skip
+    finite = share[np.isfinite(share)]
+    margins = {
+        "torque": float(1.0 - (finite.max() if finite.size == share.size else np.inf)),
+        "tension": float(result.tensions.min()),
+        "accuracy": float(accuracy - err),
+        "clearance": clearance,
+    }
+    return out, margins
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Constraints at one payload."""
+
+    payload: float
+    feasible: bool
+    violations: tuple
+    margins: dict
+
+
+def evaluate(scenario, payload, accuracy=R_E):
+    """Simulate ``scenario`` with ``payload`` [kg] and check every constraint."""
+    r = simulate(scenario, payload=payload, warn=False)
+    v, m = check_constraints(scenario, r, accuracy)
+    return Evaluation(float(payload), not v, tuple(v), m)
+
+
+def _evaluate_args(args):
+    return evaluate(*args)
+
+
+@dataclass(frozen=True)
+class DLCCResult:
+    """The answer of :func:`dlcc`.
+
+    Attributes
+    ----------
+    dlcc : float
+        Largest payload [kg] below the first violation, to ``resolution`` (0 if the empty
+        end-effector already violates a constraint).
+    binding : Violation or None
+        The first violation just above the answer (None if the search range never failed).
+    resolution : float
+    scan : list of Evaluation
+        The coarse grid, in payload order.
+    feasible_above : list of float
+        Grid payloads above the first violation that are feasible again (non-monotone).
+    runs : int
+        Simulations run.
+    """
+
+    dlcc: float
+    binding: Violation | None
+    resolution: float
+    scan: list
+    feasible_above: list
+    runs: int
+    lower: Evaluation | None = None
+    upper: Evaluation | None = None
+    notes: list = field(default_factory=list)
+
+    def describe(self):
+        """A short report for people."""
+        lines = [f"DLCC = {self.dlcc:.3f} kg (resolution {self.resolution} kg, {self.runs} runs)"]
+        if self.binding is not None:
+            lines.append(f"binding just above: {self.binding.describe()}")
+        if self.feasible_above:
+            lines.append(
+                "feasibility is not monotone: feasible again at "
+                + ", ".join(f"{p:g}" for p in self.feasible_above)
+                + " kg, above an infeasible gap"
+            )
+        lines += self.notes
+        return "\n".join(lines)
+
+
+def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_workers=None,
+         progress=None):  # fmt: skip
+    """DLCC of a scenario by the paper's incremental search, refined by bisection.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The motion; the controller knows the payload it carries unless the scenario's
+        ``model_payload`` differs from its ``payload``, in which case that model load is kept.
+    resolution : float
+        Width of the final bracket [kg], > 0.
+    max_payload : float
+        Upper end of the search [kg].
+    step : float
+        Coarse grid step [kg].
+    accuracy : float
+        ``R_e`` [m].
+    n_workers : int, optional
+        Processes for the grid (default: all cores).
+    progress : callable, optional
+        Called with a text line after each stage (runs done, current bracket).
+
+    Returns
+    -------
+    DLCCResult
+
+    Raises
+    ------
+    ConfigError
+        Non-positive or non-finite resolution or step, or an empty payload range.
+    """
+    for name, v in (("resolution", resolution), ("step", step), ("max_payload", max_payload)):
+        if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
+            raise ConfigError(f"{name}: must be a positive finite number, got {v!r}")
+    if step < resolution:
+        raise ConfigError(f"step: {step} kg is finer than the resolution {resolution} kg")
+    say = progress or (lambda text: None)
+    grid = np.round(np.arange(0.0, max_payload + 1e-9, step), 10)
+    if grid.size < 2:
+        raise ConfigError(f"payload range [0, {max_payload}] kg holds no grid step of {step} kg")
+    scan = pmap(_evaluate_args, [(scenario, float(p), accuracy) for p in grid], n_workers)
+    runs = len(scan)
+    say(f"grid: {runs} runs over 0–{max_payload} kg")
+    if not scan[0].feasible:
+        v = scan[0].violations[0]
+        return DLCCResult(0.0, v, resolution, scan, [], runs, None, scan[0],
+                          ["the empty end-effector already violates: DLCC = 0"])  # fmt: skip
+    first_bad = next((k for k, e in enumerate(scan) if not e.feasible), None)
+    if first_bad is None:
+        return DLCCResult(float(grid[-1]), None, resolution, scan, [], runs, scan[-1], None,
+                          [f"no violation up to {max_payload} kg: DLCC ≥ {max_payload} kg"])  # fmt: skip
+    lo, hi = scan[first_bad - 1], scan[first_bad]
+    above = [e.payload for e in scan[first_bad + 1 :] if e.feasible]
+    while hi.payload - lo.payload > resolution:
+        mid = evaluate(scenario, 0.5 * (lo.payload + hi.payload), accuracy)
+        runs += 1
+        lo, hi = (mid, hi) if mid.feasible else (lo, mid)
+        say(f"bisection: {runs} runs, bracket [{lo.payload:.4f}, {hi.payload:.4f}] kg")
+    return DLCCResult(lo.payload, hi.violations[0], resolution, scan, above, runs, lo, hi)
+
+
+def print_progress(text):
+    """Progress to standard error (used by the command line)."""
+    print(f"  … {text}", file=sys.stderr, flush=True)
+
+
+def static_goal_bound(scenario):
+    """Payload at which the static torque at the goal reaches a motor's stall torque [kg].
+
+    At rest ``τ = r T`` and the tensions are proportional to the total mass, so the bound is
+    ``min_i τ_s,i / (r_i T_i / m) − m_ee`` with ``T`` the static tensions of the empty
+    end-effector. A motion that settles at the goal cannot carry more (one that ends within
+    ``R_e`` of it, short of it, may carry slightly more).
+    """
+    robot = scenario.robot
+    T = robot.static_tensions(scenario.goal, 0.0)
+    per_kg = robot.drum_radius * T / robot.mass
+    return float(np.min(robot.stall_torque / per_kg) - robot.mass)
+
+
+@dataclass(frozen=True)
+class GainSearch:
+    """The result of :func:`optimize_gains`: every candidate and the best one."""
+
+    best: object
+    best_dlcc: float
+    table: list
+
+    def describe(self):
+        lines = ["q_pos(z)  q_pos(other)  q_vel   DLCC [kg]  binding"]
+        for row in sorted(self.table, key=lambda r: -r["dlcc"]):
+            lines.append(
+                f"{row['qz']:8g}  {row['qo']:12g}  {row['qv']:6g}  {row['dlcc']:9.3f}  "
+                f"{row['binding']}"
+            )
+        return "\n".join(lines)
+
+
+def optimize_gains(scenario, qz=(1.0, 5.0, 25.0, 100.0), qo=(0.2, 1.0, 5.0), qv=(0.1, 1.0, 10.0),
+                   resolution=0.05, max_payload=8.0, step=0.5, n_workers=None, progress=None):  # fmt: skip
+    """Grid search of LQR weights (per axis group, ``R = I``) that maximises the DLCC.
+
+    The groups are the vertical position weight ``q_pos(z)``, the position weight of the other
+    five DOF ``q_pos(other)`` and one velocity weight ``q_vel``; ``R = I`` since only the ratios
+    ``Q/R`` shape the gains. Each candidate's DLCC is computed by :func:`dlcc` at
+    ``resolution``.
+
+    Returns
+    -------
+    GainSearch
+    """
+    from .regulator import LQRSettings
+
+    say = progress or (lambda text: None)
+    table = []
+    best, best_d = None, -1.0
+    for z in qz:
+        for o in qo:
+            for v in qv:
+                reg = LQRSettings(q_pos=[o, o, z, o, o, o], q_vel=v, r=1.0)
+                res = dlcc(scenario.with_changes(regulator=reg), resolution, max_payload, step,
+                           n_workers=n_workers)  # fmt: skip
+                b = res.binding.constraint if res.binding else "none in range"
+                table.append({"qz": z, "qo": o, "qv": v, "dlcc": res.dlcc, "binding": b})
+                if res.dlcc > best_d:
+                    best, best_d = reg, res.dlcc
+                say(f"gains: {len(table)} candidates, best DLCC {best_d:.3f} kg")
+    return GainSearch(best, best_d, table)

@@ -1,0 +1,92 @@
+import math
+
+import numpy as np
+import pytest
+
+import cablerobot as cr
+from cablerobot.dlcc import (
+    check_constraints,
+    dlcc,
+    evaluate,
+    optimize_gains,
+    static_goal_bound,
+)
+
+
+def test_dlcc_matches_the_static_torque_bound_on_a_quasi_static_motion():
+    # Oracle: a slow, long motion that settles at the goal, where the static torque r T binds;
+    # tensions scale with the total mass, so the bound is τ_s / (r T / m) − m_ee.
+    sc = cr.load_scenario("sec41-table4").with_changes(
+        goal=[0, 0, 0.15, 0, 0, 0], duration=30.0,
+        regulator=cr.LQRSettings(q_pos=1.0, q_vel=4.0, r=1.0),
+    )  # fmt: skip
+    T = sc.robot.static_tensions(sc.goal)
+    hand = min(0.75 / (0.015 * T / sc.robot.mass)) - sc.robot.mass
+    assert static_goal_bound(sc) == pytest.approx(hand, rel=1e-12)
+    res = dlcc(sc, resolution=0.01, max_payload=hand + 1.0, step=0.5)
+    assert abs(res.dlcc - hand) <= 0.01
+    assert res.binding.constraint == "torque"
+    assert res.binding.time > 5.0  # at the goal, not during the motion
+
+
+def test_printed_table4_gains_violate_the_torque_line_at_once():
+    res = dlcc(cr.load_scenario("sec41-table4"), resolution=0.05, max_payload=1.0)
+    assert res.dlcc == 0.0
+    assert res.binding.constraint == "torque" and res.binding.time < 0.1
+    assert "DLCC = 0" in res.describe()
+
+
+def test_optimised_gains_beat_the_baseline_and_the_obstacle_lowers_the_dlcc():
+    opt = dlcc(cr.load_scenario("sec41-optimized"), resolution=0.02)
+    base = dlcc(cr.load_scenario("sec41-baseline"), resolution=0.02, max_payload=2.0)
+    assert opt.dlcc >= 1.5 * base.dlcc and opt.dlcc > 3.0
+    obst = cr.load_scenario("sec42-midpath")
+    with_obstacle = dlcc(obst, resolution=0.02)
+    assert with_obstacle.dlcc < opt.dlcc
+    at = cr.simulate(obst, payload=with_obstacle.dlcc, warn=False)
+    assert not at.summary["obstacles"]["collided"]  # bypassed
+    assert cr.simulate(obst, payload=with_obstacle.dlcc, avoidance=False, warn=False).summary[
+        "obstacles"
+    ]["collided"]  # and it was in the way
+
+
+def test_constraints_are_each_detected():
+    sc = cr.load_scenario("sec41-optimized")
+    ok = evaluate(sc, 1.0)
+    assert ok.feasible and all(v > 0 for k, v in ok.margins.items() if v is not None)
+    heavy = evaluate(sc, 6.0)
+    assert not heavy.feasible and heavy.violations[0].constraint == "torque"
+    short = evaluate(sc.with_changes(duration=1.0), 1.0)
+    assert [v.constraint for v in short.violations] == ["accuracy"]
+    r = cr.simulate(cr.load_scenario("sec32-ee-o1"), avoidance=False, warn=False)
+    names = [v.constraint for v in check_constraints(cr.load_scenario("sec32-ee-o1"), r)[0]]
+    assert "clearance" in names
+
+
+def test_gain_search_on_a_small_grid():
+    sc = cr.load_scenario("sec41-table4")
+    g = optimize_gains(sc, qz=(5.0, 100.0), qo=(5.0,), qv=(10.0,), resolution=0.1)
+    assert len(g.table) == 2
+    assert g.best_dlcc == max(row["dlcc"] for row in g.table)
+    assert g.best.q_pos[2] == 5.0  # the soft vertical weight carries more
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"resolution": -0.01}, "resolution"),
+        ({"resolution": math.nan}, "resolution"),
+        ({"resolution": 0.0}, "resolution"),
+        ({"max_payload": 0.2, "step": 0.5}, "holds no grid step"),
+        ({"step": 0.001, "resolution": 0.01}, "finer than the resolution"),
+    ],
+)
+def test_bad_search_arguments(kwargs, match):
+    with pytest.raises(cr.ConfigError, match=match):
+        dlcc(cr.load_scenario("sec41-optimized"), **kwargs)
+
+
+def test_scan_reports_margins_for_every_grid_point():
+    res = dlcc(cr.load_scenario("sec41-optimized"), resolution=0.25, step=1.0, max_payload=5.0)
+    assert [e.payload for e in res.scan] == list(np.arange(0.0, 5.01, 1.0))
+    assert all(set(e.margins) == {"torque", "tension", "accuracy", "clearance"} for e in res.scan)
