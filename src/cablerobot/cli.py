@@ -90,8 +90,9 @@ def _cmd_simulate(args):
                 labelled.append(("avoidance " + ("off" if avoid else "on"), other))
             plots.plot_paths_3d(labelled, out / "fig6_paths_3d.png", sc)
             plots.plot_clearance(labelled, out / "fig9_clearance.png")
-            plots.plot_torques(labelled, out / "fig7_torques_with_without_avoidance.png",
-                               robot=sc.robot, t_max=3.0)  # fmt: skip
+            plots.plot_torques(
+                labelled, out / "fig7_torques_with_without_avoidance.png", robot=sc.robot, t_max=3.0
+            )
     print_summary(result.summary)
     o = result.summary.get("obstacles")
     if o:
@@ -100,9 +101,12 @@ def _cmd_simulate(args):
             f"(end-effector {o['min_ee_clearance']:+.4f}"
             f", cable {o['min_cable_clearance']:+.4f}, cable {o['min_cable_clearance_cable']}); "
             f"avoidance {o['avoidance']}; "
-            + (f"COLLISION: {o['first_collision']} at t = {o['first_collision_time']:.3f} s"
-               if o["collided"] else "no collision")
-        )  # fmt: skip
+            + (
+                f"COLLISION: {o['first_collision']} at t = {o['first_collision_time']:.3f} s"
+                if o["collided"]
+                else "no collision"
+            )
+        )
         if other is not None:
             base = other.summary["peak_torque"] if avoid else result.summary["peak_torque"]
             peak = result.summary["peak_torque"] if avoid else other.summary["peak_torque"]
@@ -129,8 +133,14 @@ def _cmd_dlcc(args):
         sc = sc.with_changes(regulator=g.best)
         report["gain_search"] = g.table
         report["optimized_controller"] = g.best.describe()
-    res = dlcc(sc, resolution=args.resolution, max_payload=args.max_payload, step=args.step,
-               accuracy=args.accuracy, progress=print_progress)  # fmt: skip
+    res = dlcc(
+        sc,
+        resolution=args.resolution,
+        max_payload=args.max_payload,
+        step=args.step,
+        accuracy=args.accuracy,
+        progress=print_progress,
+    )
     print(res.describe())
     bound = static_goal_bound(sc)
     print(f"static torque at the goal reaches the stall torque at {bound:.3f} kg")
@@ -143,14 +153,25 @@ def _cmd_dlcc(args):
         feasible_above=res.feasible_above,
         static_goal_bound=bound,
         notes=res.notes,
-        scan=[{"payload": e.payload, "feasible": e.feasible, "margins": e.margins,
-               "violations": [v.describe() for v in e.violations]} for e in res.scan],
-    )  # fmt: skip
+        scan=[
+            {
+                "payload": e.payload,
+                "feasible": e.feasible,
+                "margins": e.margins,
+                "violations": [v.describe() for v in e.violations],
+            }
+            for e in res.scan
+        ],
+    )
     (out / "dlcc.json").write_text(json.dumps(report, indent=2, default=float) + "\n")
     if not args.no_figures:
         at = simulate(sc, payload=res.dlcc, warn=False)
-        plots.plot_torque_envelope(at, sc.robot, out / "fig12_torque_envelope.png",
-                                   title=f"{sc.name}: torques at the DLCC, {res.dlcc:.2f} kg")  # fmt: skip
+        plots.plot_torque_envelope(
+            at,
+            sc.robot,
+            out / "fig12_torque_envelope.png",
+            title=f"{sc.name}: torques at the DLCC, {res.dlcc:.2f} kg",
+        )
         plots.plot_error_bound(at, sc.goal, args.accuracy, out / "fig11_error_bound.png")
         plots.plot_margins(res.scan, out / "dlcc_margins.png")
     print(f"wrote         {out}/")
@@ -202,9 +223,10 @@ def build_parser():
     s.add_argument("--plant", choices=["tension", "motor"], help="override the plant model")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     s.add_argument(
-        "--no-avoidance", action="store_true",
+        "--no-avoidance",
+        action="store_true",
         help="run the plain regulator past the obstacles (they are still monitored)",
-    )  # fmt: skip
+    )
     s.set_defaults(func=_cmd_simulate)
 
     s = sub.add_parser(
@@ -219,8 +241,11 @@ def build_parser():
     s.add_argument("--max-payload", type=float, default=8.0, help="kg (default 8)")
     s.add_argument("--step", type=float, default=0.5, help="coarse scan step, kg (default 0.5)")
     s.add_argument("--accuracy", type=float, default=0.01, help="R_e, m (default 0.01)")
-    s.add_argument("--optimize", action="store_true",
-                   help="first search the LQR weights that maximise the DLCC")  # fmt: skip
+    s.add_argument(
+        "--optimize",
+        action="store_true",
+        help="first search the LQR weights that maximise the DLCC",
+    )
     s.add_argument("--out", help="output folder (default runs/NAME-dlcc)")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     s.set_defaults(func=_cmd_dlcc)

@@ -63,26 +63,54 @@ def check_constraints(scenario, result, accuracy=R_E):
         i = int(np.argmax(share[k]))
         value = float(share[k, i])
         what = "beyond the no-load speed" if not np.isfinite(value) else f"{100 * value:.0f} %"
-        out.append(Violation("torque", i + 1, float(result.t[k]), value,
-                             f"τ = {result.torques[k, i]:+.3f} N·m is {what} of the motor "
-                             f"envelope at β̇ = {result.omega[k, i]:+.2f} rad/s"))  # fmt: skip
+        out.append(
+            Violation(
+                "torque",
+                i + 1,
+                float(result.t[k]),
+                value,
+                f"τ = {result.torques[k, i]:+.3f} N·m is {what} of the motor "
+                f"envelope at β̇ = {result.omega[k, i]:+.2f} rad/s",
+            )
+        )
     neg = result.tensions < 0
     if neg.any():
         k = int(np.argmax(neg.any(axis=1)))
         i = int(np.argmin(result.tensions[k]))
-        out.append(Violation("tension", i + 1, float(result.t[k]), float(result.tensions[k, i]),
-                             f"cable tension {result.tensions[k, i]:.3g} N (slack)"))  # fmt: skip
+        out.append(
+            Violation(
+                "tension",
+                i + 1,
+                float(result.t[k]),
+                float(result.tensions[k, i]),
+                f"cable tension {result.tensions[k, i]:.3g} N (slack)",
+            )
+        )
     clearance = None
     if scenario.obstacles:
         o = s["obstacles"]
         clearance = o["min_clearance"]
         if o["collided"]:
-            out.append(Violation("clearance", None, o["first_collision_time"], clearance,
-                                 f"collision: {o['first_collision']}"))  # fmt: skip
+            out.append(
+                Violation(
+                    "clearance",
+                    None,
+                    o["first_collision_time"],
+                    clearance,
+                    f"collision: {o['first_collision']}",
+                )
+            )
     err = s["final_position_error_norm"]
     if err > accuracy:
-        out.append(Violation("accuracy", None, float(result.t[-1]), err,
-                             f"final error {1000 * err:.1f} mm > R_e = {1000 * accuracy:.1f} mm"))  # fmt: skip
+        out.append(
+            Violation(
+                "accuracy",
+                None,
+                float(result.t[-1]),
+                err,
+                f"final error {1000 * err:.1f} mm > R_e = {1000 * accuracy:.1f} mm",
+            )
+        )
     finite = share[np.isfinite(share)]
     margins = {
         "torque": float(1.0 - (finite.max() if finite.size == share.size else np.inf)),
@@ -204,12 +232,30 @@ def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_w
     say(f"grid: {runs} runs over 0–{max_payload} kg")
     if not scan[0].feasible:
         v = scan[0].violations[0]
-        return DLCCResult(0.0, v, resolution, scan, [], runs, None, scan[0],
-                          ["the empty end-effector already violates: DLCC = 0"])  # fmt: skip
+        return DLCCResult(
+            0.0,
+            v,
+            resolution,
+            scan,
+            [],
+            runs,
+            None,
+            scan[0],
+            ["the empty end-effector already violates: DLCC = 0"],
+        )
     first_bad = next((k for k, e in enumerate(scan) if not e.feasible), None)
     if first_bad is None:
-        return DLCCResult(float(grid[-1]), None, resolution, scan, [], runs, scan[-1], None,
-                          [f"no violation up to {max_payload} kg: DLCC ≥ {max_payload} kg"])  # fmt: skip
+        return DLCCResult(
+            float(grid[-1]),
+            None,
+            resolution,
+            scan,
+            [],
+            runs,
+            scan[-1],
+            None,
+            [f"no violation up to {max_payload} kg: DLCC ≥ {max_payload} kg"],
+        )
     lo, hi = scan[first_bad - 1], scan[first_bad]
     above = [e.payload for e in scan[first_bad + 1 :] if e.feasible]
     while hi.payload - lo.payload > resolution:
@@ -257,8 +303,17 @@ class GainSearch:
         return "\n".join(lines)
 
 
-def optimize_gains(scenario, qz=(1.0, 5.0, 25.0, 100.0), qo=(0.2, 1.0, 5.0), qv=(0.1, 1.0, 10.0),
-                   resolution=0.05, max_payload=8.0, step=0.5, n_workers=None, progress=None):  # fmt: skip
+def optimize_gains(
+    scenario,
+    qz=(1.0, 5.0, 25.0, 100.0),
+    qo=(0.2, 1.0, 5.0),
+    qv=(0.1, 1.0, 10.0),
+    resolution=0.05,
+    max_payload=8.0,
+    step=0.5,
+    n_workers=None,
+    progress=None,
+):
     """Grid search of LQR weights (per axis group, ``R = I``) that maximises the DLCC.
 
     The groups are the vertical position weight ``q_pos(z)``, the position weight of the other
@@ -279,8 +334,13 @@ def optimize_gains(scenario, qz=(1.0, 5.0, 25.0, 100.0), qo=(0.2, 1.0, 5.0), qv=
         for o in qo:
             for v in qv:
                 reg = LQRSettings(q_pos=[o, o, z, o, o, o], q_vel=v, r=1.0)
-                res = dlcc(scenario.with_changes(regulator=reg), resolution, max_payload, step,
-                           n_workers=n_workers)  # fmt: skip
+                res = dlcc(
+                    scenario.with_changes(regulator=reg),
+                    resolution,
+                    max_payload,
+                    step,
+                    n_workers=n_workers,
+                )
                 b = res.binding.constraint if res.binding else "none in range"
                 table.append({"qz": z, "qo": o, "qv": v, "dlcc": res.dlcc, "binding": b})
                 if res.dlcc > best_d:
