@@ -178,6 +178,19 @@ def _cmd_dlcc(args):
     return 0
 
 
+def _cmd_reproduce(args):
+    from .reproduce import REPRODUCED, reproduce
+
+    only = [x.strip() for x in args.only.split(",")] if args.only else None
+    out = Path(args.out or Path("runs") / "reproduce")
+    cases = reproduce(out, only=only)
+    for c in cases:
+        ok = sum(r.verdict == REPRODUCED for r in c.rows)
+        print(f"{c.key:6s} {ok}/{len(c.rows)} rows reproduced  ({c.seconds:.1f} s)  {c.title}")
+    print(f"wrote         {out}/report.html, report.md, reproduce.json and the figures")
+    return 0
+
+
 def _cmd_campaign(args):
     import json
 
@@ -249,6 +262,17 @@ def build_parser():
     s.add_argument("--out", help="output folder (default runs/NAME-dlcc)")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     s.set_defaults(func=_cmd_dlcc)
+
+    s = sub.add_parser(
+        "reproduce",
+        help="rerun every implemented case of the paper and write a report",
+        description="Rerun the paper's cases (Sections 3.1, 3.2, 3.3, 4.1, 4.2; Section 5 is "
+        "listed as not implemented) and write report.md, a self-contained report.html, "
+        "reproduce.json, the figures (named after the paper's) and GIF animations.",
+    )
+    s.add_argument("--out", help="output folder (default runs/reproduce)")
+    s.add_argument("--only", help="comma-separated cases: sec31,sec32,sec33,sec41,sec42,sec5")
+    s.set_defaults(func=_cmd_reproduce)
 
     s = sub.add_parser(
         "campaign",
