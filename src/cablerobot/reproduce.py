@@ -93,7 +93,7 @@ def case_sec31(out):
         "sec31",
         "Section 3.1 — simple spatial case (Table I, Eq. (18)–(19))",
         "ICaSbot, X0 → Xf of Eq. (18) in 10 s; plant 1.09 + 2 kg, controller model 1 + 2 kg; "
-        'Table I weights with Q_z = 50 and Q_z = 5 (\\"one tenth\\"); tension-driven plant '
+        "Table I weights with Q_z = 50 and Q_z = 5 ('one tenth'); tension-driven plant "
         "(Eq. (7)), RK4 at 1 ms.",
     )
     runs = []
