@@ -595,6 +595,14 @@ DEVIATIONS = [
 ]
 
 
+def _cells(r):
+    """The table cells of one row: quantity, paper, cablerobot, difference, verdict, note."""
+    unit = f" {r.unit}" if r.unit and r.value is not None else ""
+    tol = f" ({r.tolerance})" if r.tolerance else ""
+    return [r.quantity, _fmt(r.paper), _fmt(r.value) + unit, _fmt(r.difference),
+            r.verdict + tol, r.note]  # fmt: skip
+
+
 def _summary_counts(cases):
     rows = [r for c in cases for r in c.rows]
     return {v: sum(r.verdict == v for r in rows) for v in (REPRODUCED, DIFFERS, NOT_COMPARABLE)}
@@ -633,13 +641,7 @@ def write_report(cases, out):
             "| quantity | paper | cablerobot | difference | verdict | note |",
             "| --- | --- | --- | --- | --- | --- |",
         ]
-        for r in c.rows:
-            unit = f" {r.unit}" if r.unit and r.value is not None else ""
-            tol = f" ({r.tolerance})" if r.tolerance else ""
-            md.append(
-                f"| {r.quantity} | {_fmt(r.paper)} | {_fmt(r.value)}{unit} | "
-                f"{_fmt(r.difference)} | {r.verdict}{tol} | {r.note} |"
-            )
+        md += ["| " + " | ".join(_cells(r)) + " |" for r in c.rows]
         md.append("")
         for cap, f in c.figures:
             md += [f"![{cap}]({f})", f"*{cap}*", ""]
@@ -675,14 +677,8 @@ def _html(cases, counts, out):
             "<th>paper</th><th>cablerobot</th><th>difference</th><th>verdict</th><th>note</th></tr>"
         ]
         for r in c.rows:
-            unit = f" {r.unit}" if r.unit and r.value is not None else ""
-            tol = f" ({r.tolerance})" if r.tolerance else ""
-            parts.append(
-                f"<tr class='{r.verdict.replace(' ', '-')}'><td>{e(r.quantity)}</td>"
-                f"<td>{e(_fmt(r.paper))}</td><td>{e(_fmt(r.value) + unit)}</td>"
-                f"<td>{e(_fmt(r.difference))}</td><td>{e(r.verdict + tol)}</td>"
-                f"<td>{e(r.note)}</td></tr>"
-            )
+            cells = "".join(f"<td>{e(x)}</td>" for x in _cells(r))
+            parts.append(f"<tr class='{r.verdict.replace(' ', '-')}'>{cells}</tr>")
         parts.append("</table>")
         for cap, f in c.figures:
             parts.append(

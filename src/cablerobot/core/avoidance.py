@@ -54,7 +54,7 @@ Two laws share Eq. (8)–(17):
 import numpy as np
 from numba import njit
 
-from .linalg import matvec
+from .control import regulator_input
 from .rotation import rotation_matrix
 
 #: sin of the angle between V1 and V2 below which V1 × V2 is treated as degenerate
@@ -368,15 +368,6 @@ def keep_outside(center, point, radius):
 
 
 @njit(cache=True)
-def _lqr_term(K_o, X, Xd, target):
-    e = np.empty(12)
-    for k in range(6):
-        e[k] = X[k] - target[k]
-        e[6 + k] = Xd[k]
-    return -matvec(K_o, e)
-
-
-@njit(cache=True)
 def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max):
     """Guarded law: bound the command's approach towards one threat (modifies ``u`` in place).
 
@@ -504,7 +495,7 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     radius = obstacles[0]
     m = radius.shape[0]
     n = anchors.shape[0]
-    u_main = -matvec(K, np.concatenate((X - X_goal, Xd)))
+    u_main = regulator_input(X, Xd, X_goal, K)
     ee_active = np.zeros(m)
     cable_active = np.zeros((m, n))
     setpoints = np.full((m, 3), np.nan)
@@ -548,7 +539,7 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
                     # α(d) capped at RR: the temporary set point stays within sensing range
                     sp = keep_outside(c, p + min(c_alpha * d_oe, RR) * n3, rho)
                     target[0:3] = sp
-                    u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
+                    u_avoid += k_o * regulator_input(X, Xd, target, K_o)
                     ee_active[j] = 1.0
                     setpoints[j] = sp
             else:
@@ -556,7 +547,7 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
                 sp = p + (c_alpha * d_oe) * n3
                 k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, 0.0)
                 target[0:3] = sp
-                u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
+                u_avoid += k_o * regulator_input(X, Xd, target, K_o)
                 k_e = min(k_e, k_e_j)
                 ee_active[j] = 1.0
                 setpoints[j] = sp
@@ -594,7 +585,7 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
                     k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, 0.0)
                     k_e = min(k_e, k_e_j)
                 target[0:3] = p + shift
-                u_avoid += k_o * _lqr_term(K_o, X, Xd, target)
+                u_avoid += k_o * regulator_input(X, Xd, target, K_o)
                 cable_active[j, i] = 1.0
     u = k_e * u_main + u_avoid
     for q in range(n_thr):
