@@ -501,6 +501,15 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     setpoints = np.full((m, 3), np.nan)
     if not (ee_on or cables_on) or m == 0:
         return u_main, u_main, ee_active, cable_active, setpoints
+    centers, dists = geometry[0], geometry[4]
+    near = False
+    for j in range(m):
+        d0, d1, d2 = centers[j, 0] - X[0], centers[j, 1] - X[1], centers[j, 2] - X[2]
+        if (ee_on and d0 * d0 + d1 * d1 + d2 * d2 < RR * RR) or (cables_on and dists[j].min() < RR):
+            near = True
+            break
+    if not near:  # nothing within any safety sphere: the main signal alone (Eq. (5))
+        return u_main, u_main, ee_active, cable_active, setpoints
     p = X[0:3]
     v = Xd[0:3]
     to_goal = X_goal[0:3] - p
