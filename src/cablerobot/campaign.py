@@ -11,6 +11,7 @@ not the steady-state sag that a payload mismatch leaves (Section 3.1).
 """
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -39,11 +40,18 @@ class Case:
     velocity: tuple
     offset: float
     moving: bool
+    radius: float = 0.025
+
+
+@cache
+def _icasbot():
+    """The ICaSbot preset, loaded once per process (every case of a campaign uses it)."""
+    return load_robot("icasbot")
 
 
 def base_scenario(robot=None, duration=12.0, law="guarded"):
     """The campaign's controller: Table II gains and RR, α(d) = 1·d, known load of 1 kg."""
-    robot = robot or load_robot("icasbot")
+    robot = robot or _icasbot()
     return Scenario(
         robot=robot,
         start=[0.05, 0.0, 0.45, 0, 0, 0],
@@ -122,7 +130,9 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
             continue
         if not _ends_clear(base, ob, a, b, margin):
             continue
-        cases.append(Case(i, tuple(a), tuple(b), tuple(center), tuple(velocity), offset, moving))
+        cases.append(
+            Case(i, tuple(a), tuple(b), tuple(center), tuple(velocity), offset, moving, radius)
+        )
     return cases
 
 
@@ -132,7 +142,7 @@ def run_case(args):
     sc = base_scenario(law=law).with_changes(
         start=[*case.start, 0, 0, 0],
         goal=[*case.goal, 0, 0, 0],
-        obstacles=(Obstacle.moving(case.center, case.velocity, 0.025),),
+        obstacles=(Obstacle.moving(case.center, case.velocity, case.radius),),
     )
     r = simulate(sc, warn=False)
     o = r.summary["obstacles"]

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import ControllerError
-from .validation import as_array
+from .validation import per_item
 
 DOF_NAMES = ("x", "y", "z", "psi", "theta", "phi")
 
@@ -59,10 +59,7 @@ def error_system():
 
 def per_dof(value, name, *, positive=False, nonnegative=False):
     """A per-DOF weight or gain: one number for all six DOF, or six numbers."""
-    arr = np.asarray(value, dtype=object)
-    if arr.ndim == 0:
-        value = [value] * 6
-    return as_array(value, name, (6,), positive=positive, nonnegative=nonnegative)
+    return per_item(value, name, 6, positive=positive, nonnegative=nonnegative)
 
 
 @dataclass(frozen=True)

@@ -114,7 +114,7 @@ def case_sec31(out):
         c.rows.append(
             compare(
                 f"final error norm ({label})",
-                0.011 if label == "Q_z = 50" else 0.04,
+                sc.paper["final_error_norm"],
                 round(s["final_position_error_norm"], 4),
                 "m",
                 tol=0.003,
@@ -157,7 +157,7 @@ def case_sec31(out):
     plots.plot_pose(
         runs,
         out / "fig4_left_pose.png",
-        goal=runs[0][1].X[0] * 0 + sc.goal,
+        goal=sc.goal,
         title="Pose against time (paper Fig. 4 left)",
     )
     plots.plot_torques(runs, out / "fig4_right_motor_torques.png", robot=sc.robot)
@@ -170,7 +170,7 @@ def case_sec31(out):
     return c
 
 
-def _avoidance_rows(c, name, label, paper_torque=None, goal_reachable=True):
+def _avoidance_rows(c, name, label, paper_torque=None, goal_reachable=True, torque_note=""):
     sc, on = _sim(name)
     _, off = _sim(name, avoidance=False)
     o_on, o_off = on.summary["obstacles"], off.summary["obstacles"]
@@ -207,7 +207,7 @@ def _avoidance_rows(c, name, label, paper_torque=None, goal_reachable=True):
             "",
             tol=0.1 if paper_torque is not None else None,
             note=f"{off.summary['peak_torque']:.3f} → {on.summary['peak_torque']:.3f} "
-            "N·m over the whole run",
+            "N·m over the whole run" + torque_note,
         )
     )
     err, err0 = on.summary["final_position_error_norm"], off.summary["final_position_error_norm"]
@@ -235,9 +235,9 @@ def case_sec32(out):
         "r_o = 0.025 m; load as Section 3.1.",
     )
     sc1, on1, off1 = _avoidance_rows(c, "sec32-ee-o1", "O1", 0.10, goal_reachable=False)
-    _avoidance_rows(c, "sec32-ee-o2", "O2 (no √2)", 0.10)
+    o2_note = "; O2's start clearance is only 4 mm without the printed √2"
+    _avoidance_rows(c, "sec32-ee-o2", "O2 (no √2)", 0.10, torque_note=o2_note)
     sc3, on3, off3 = _avoidance_rows(c, "sec32-cable", "cable", None)
-    c.rows[-6].note += "; O2's start clearance is only 4 mm without the printed √2"
     plots.plot_paths_3d(
         [("avoidance on", on1), ("avoidance off", off1)], out / "fig6a_paths_o1.png", sc1
     )
@@ -314,9 +314,19 @@ def case_sec33(out):
     return c
 
 
+_DLCC_RUNS = {}
+
+
+def _dlcc_of(name):
+    """DLCC of a bundled scenario to 0.01 kg, computed once per ``reproduce`` process."""
+    if name not in _DLCC_RUNS:
+        _DLCC_RUNS[name] = dlcc(load_scenario(name), resolution=0.01)
+    return _DLCC_RUNS[name]
+
+
 def _dlcc_rows(c, name, label, paper, note=""):
     sc = load_scenario(name)
-    res = dlcc(sc, resolution=0.01)
+    res = _dlcc_of(name)
     b = res.binding
     c.rows.append(
         compare(
@@ -403,7 +413,7 @@ def case_sec42(out):
         "obstacle: the accuracy constraint cannot hold at any load",
     )
     scm, rm = _dlcc_rows(c, "sec42-midpath", "obstacle mid-path, optimised gains", 2.5)
-    simple = dlcc(load_scenario("sec41-optimized"), resolution=0.01)
+    simple = _dlcc_of("sec41-optimized")
     c.rows.append(
         compare(
             "obstacle lowers the DLCC",

@@ -25,7 +25,7 @@ from .errors import ConfigError
 from .presets import resolve
 from .robot import Robot
 from .tomlfields import Table, read_toml
-from .validation import as_array, as_float, per_cable
+from .validation import as_array, as_float, per_item
 
 
 def load_robot(name_or_path):
@@ -60,15 +60,15 @@ def robot_from_dict(data, where="robot"):
         "ee_radius": as_float(ee.get("radius"), ee.name("radius"), positive=True),
         "anchors": anchors,
         "attachments": as_array(cables.get("attachments"), cables.name("attachments"), (-1, 3)),
-        "drum_radius": per_cable(drums.get("radius"), drums.name("radius"), n, positive=True),
-        "drum_inertia": per_cable(drums.get("inertia"), drums.name("inertia"), n, nonnegative=True),
-        "viscous_friction": per_cable(
+        "drum_radius": per_item(drums.get("radius"), drums.name("radius"), n, positive=True),
+        "drum_inertia": per_item(drums.get("inertia"), drums.name("inertia"), n, nonnegative=True),
+        "viscous_friction": per_item(
             drums.get("viscous_friction"), drums.name("viscous_friction"), n, nonnegative=True
         ),
-        "stall_torque": per_cable(
+        "stall_torque": per_item(
             motors.get("stall_torque"), motors.name("stall_torque"), n, positive=True
         ),
-        "no_load_speed": per_cable(
+        "no_load_speed": per_item(
             motors.get("no_load_speed"), motors.name("no_load_speed"), n, positive=True
         ),
     }

@@ -59,8 +59,8 @@ def as_float(value, name, *, positive=False, nonnegative=False):
     return float(as_array(value, name, (), positive=positive, nonnegative=nonnegative))
 
 
-def per_cable(value, name, n, *, positive=False, nonnegative=False):
-    """A per-cable parameter given as one number for all cables or as ``n`` numbers."""
+def per_item(value, name, n, *, positive=False, nonnegative=False):
+    """A per-cable (or per-DOF) parameter: one number for all ``n`` items, or ``n`` numbers."""
     arr = np.array(value, dtype=object)
     if arr.ndim == 0:
         x = as_float(value, name, positive=positive, nonnegative=nonnegative)

@@ -12,6 +12,7 @@ from numba import njit
 from .dynamics import generalized_force
 from .kinematics import cable_state
 from .linalg import matvec, solve
+from .motors import drum_speeds, motor_torques
 
 
 @njit(cache=True)
@@ -63,14 +64,19 @@ def feedback_linearization(X, Xd, v, model_hat):
     ok : bool
         False if ``S_J`` is singular at ``X``.
     """
-    r, J, Cv = model_hat[5], model_hat[6], model_hat[7]
     _, S, bias = cable_state(X, Xd, model_hat[0], model_hat[1])
+    return feedback_linearization_given(X, Xd, v, model_hat, S, bias)
+
+
+@njit(cache=True)
+def feedback_linearization_given(X, Xd, v, model_hat, S, bias):
+    """:func:`feedback_linearization` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
+    r = model_hat[5]
     w = generalized_force(X, Xd, v, model_hat)
     T, ok = solve(S.T.copy(), -w)
-    qd = matvec(S, Xd)
-    qdd = matvec(S, v) + bias
-    tau = r * T - J * qdd / r - Cv * qd / r
-    return T, tau, ok
+    betad = drum_speeds(matvec(S, Xd), r)
+    betadd = drum_speeds(matvec(S, v) + bias, r)
+    return T, motor_torques(T, betadd, betad, r, model_hat[6], model_hat[7]), ok
 
 
 @njit(cache=True)
@@ -94,10 +100,17 @@ def tension_feasible_blend(X, Xd, u_base, u, model_hat, floor):
     ok : bool
         False if ``S_J`` is singular.
     """
-    T_u, tau_u, ok1 = feedback_linearization(X, Xd, u, model_hat)
+    _, S, bias = cable_state(X, Xd, model_hat[0], model_hat[1])
+    return tension_feasible_blend_given(X, Xd, u_base, u, model_hat, floor, S, bias)
+
+
+@njit(cache=True)
+def tension_feasible_blend_given(X, Xd, u_base, u, model_hat, floor, S, bias):
+    """:func:`tension_feasible_blend` with ``S_J`` and ``Ṡ_J Ẋ`` already computed."""
+    T_u, tau_u, ok1 = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
     if T_u.min() >= floor:
         return u, T_u, tau_u, 1.0, ok1
-    T_b, tau_b, ok2 = feedback_linearization(X, Xd, u_base, model_hat)
+    T_b, tau_b, ok2 = feedback_linearization_given(X, Xd, u_base, model_hat, S, bias)
     lam = 1.0
     for i in range(T_u.shape[0]):
         if T_u[i] < floor and T_b[i] >= floor:

@@ -114,8 +114,14 @@ def forward_dynamics(X, Xd, T, model):
     ok : bool
         False if ``D`` is singular (Euler-angle singularity θ = ±π/2) or a cable has zero length.
     """
-    anchors, attachments, mass, inertia, gravity = model[0], model[1], model[2], model[3], model[4]
-    _, S, _ = cable_state(X, Xd, anchors, attachments)
+    _, S, _ = cable_state(X, Xd, model[0], model[1])
+    return forward_dynamics_given(X, Xd, T, model, S)
+
+
+@njit(cache=True)
+def forward_dynamics_given(X, Xd, T, model, S):
+    """:func:`forward_dynamics` with the Jacobian ``S`` at ``X`` already computed."""
+    mass, inertia, gravity = model[2], model[3], model[4]
     rhs = -rmatvec(S, T) - coriolis(X, Xd, inertia) - gravity_vector(mass, gravity)
     return solve_mass_matrix(X, mass, inertia, rhs)
 

@@ -19,11 +19,12 @@ import numpy as np
 from numba import njit
 
 from .avoidance import LAW_GUARDED, avoidance_input_from, clearances_from, scene_geometry
-from .control import feedback_linearization, tension_feasible_blend
-from .dynamics import forward_dynamics
+from .control import feedback_linearization_given, tension_feasible_blend_given
+from .dynamics import forward_dynamics_given
 from .kinematics import cable_state
 from .linalg import matvec
-from .plant import plant_acceleration
+from .motors import drum_speeds, motor_torques
+from .plant import plant_acceleration_given
 
 PLANT_TENSION = 0
 PLANT_MOTOR = 1
@@ -60,10 +61,17 @@ def plant_response(X, Xd, command, model, plant_kind):
         Cable tensions [N].
     ok : bool
     """
+    _, S, bias = cable_state(X, Xd, model[0], model[1])
+    return plant_response_given(X, Xd, command, model, plant_kind, S, bias)
+
+
+@njit(cache=True)
+def plant_response_given(X, Xd, command, model, plant_kind, S, bias):
+    """:func:`plant_response` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
     if plant_kind == PLANT_TENSION:
-        Xdd, ok = forward_dynamics(X, Xd, command, model)
+        Xdd, ok = forward_dynamics_given(X, Xd, command, model, S)
         return Xdd, command.copy(), ok
-    return plant_acceleration(X, Xd, command, model)
+    return plant_acceleration_given(X, Xd, command, model, S, bias)
 
 
 @njit(cache=True)
@@ -112,7 +120,10 @@ def run_closed_loop(
     ctrl_every : int
         Controller period in integration steps (1: a new command every step).
     plant, model_hat : tuple
-        True model and controller model (see :mod:`cablerobot.core.dynamics`).
+        True model and controller model (see :mod:`cablerobot.core.dynamics`). They share
+        the geometry (anchors, attachments); masses and drum parameters may differ. The
+        Jacobian at each sample is computed once and serves the controller, the plant and the
+        log.
     plant_kind : int
         ``PLANT_TENSION`` or ``PLANT_MOTOR``.
     X_goal : ndarray, shape (6,)
@@ -169,6 +180,7 @@ def run_closed_loop(
     status = STATUS_OK
     k = 0
     while True:
+        q, S, bias = cable_state(X, Xd, plant[0], plant[1])
         if n_obs > 0:
             # one geometry per sample serves the law (model) and the log (plant); they differ
             # only if the model's geometry differs, which Scenario does not allow
@@ -179,16 +191,17 @@ def run_closed_loop(
             )
             if avoid[9] == LAW_GUARDED and n_obs > 0:
                 # the avoidance contribution never asks a cable to push (below the floor)
-                u, Tc, tau, _, okc = tension_feasible_blend(X, Xd, u_main, u, model_hat, avoid[12])
+                u, Tc, tau, _, okc = tension_feasible_blend_given(
+                    X, Xd, u_main, u, model_hat, avoid[12], S, bias
+                )
             else:
-                Tc, tau, okc = feedback_linearization(X, Xd, u, model_hat)
+                Tc, tau, okc = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
         if status == STATUS_OK and not (_all_finite(tau) and _all_finite(Tc)):
             status = STATUS_NONFINITE
         cmd = Tc if plant_kind == PLANT_TENSION else tau
-        q, S, bias = cable_state(X, Xd, plant[0], plant[1])
-        a, T, okp = plant_response(X, Xd, cmd, plant, plant_kind)
+        a, T, okp = plant_response_given(X, Xd, cmd, plant, plant_kind, S, bias)
         if status == STATUS_OK and not (okp and _all_finite(a)):
             status = STATUS_PLANT_SINGULAR
         if status != STATUS_OK:
@@ -201,10 +214,11 @@ def run_closed_loop(
         Lq[k] = q
         LT[k] = T
         LTc[k] = Tc
-        omega = -matvec(S, Xd) / r
+        omega = drum_speeds(matvec(S, Xd), r)
         if plant_kind == PLANT_TENSION:
             # Eq. (2) with the drum motion that the tensions actually produce
-            Ltau[k] = r * T - plant[6] * (matvec(S, a) + bias) / r + plant[7] * omega
+            betadd = drum_speeds(matvec(S, a) + bias, r)
+            Ltau[k] = motor_torques(T, betadd, omega, r, plant[6], plant[7])
         else:
             Ltau[k] = tau
         Lw[k] = omega

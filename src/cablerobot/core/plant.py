@@ -41,10 +41,16 @@ def plant_acceleration(X, Xd, tau, model):
     ok : bool
         False when the reflected inertia matrix is singular or a cable has zero length.
     """
-    anchors, attachments, mass, inertia, gravity = model[0], model[1], model[2], model[3], model[4]
+    _, S, bias = cable_state(X, Xd, model[0], model[1])
+    return plant_acceleration_given(X, Xd, tau, model, S, bias)
+
+
+@njit(cache=True)
+def plant_acceleration_given(X, Xd, tau, model, S, bias):
+    """:func:`plant_acceleration` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
+    mass, inertia, gravity = model[2], model[3], model[4]
     r, J, Cv = model[5], model[6], model[7]
-    q, S, bias = cable_state(X, Xd, anchors, attachments)
-    n = q.shape[0]
+    n = S.shape[0]
     M = mass_matrix(X, mass, inertia)
     qd = matvec(S, Xd)
     jr2 = J / (r * r)
