@@ -120,6 +120,33 @@ def test_tension_feasible_blend_keeps_the_floor():
     np.testing.assert_allclose(tau2, tau, atol=1e-12)
 
 
+def test_reused_workspace_gives_the_fresh_answer():
+    # the control loop reuses one workspace: nothing from an earlier sample may leak into the next
+    sc = cr.load_scenario("sec32-ee-o1")
+    r = sc.robot
+    obs = pack_obstacles((*sc.obstacles, Obstacle.moving([0.3, 0.0, 0.2], [-0.1, 0.0, 0.0], 0.025)))
+    # a small safety sphere, so that random poses fall both inside and outside it
+    sc = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, safety_radius=0.12))
+    avoid = sc.packed_avoidance(True)
+    K = sc.regulator.gain()
+    work = av.avoidance_workspace(2, r.n_cables)
+    rng = np.random.default_rng(3)
+    active = 0
+    for k in range(40):
+        X = np.array([*rng.uniform(-0.15, 0.15, 2), rng.uniform(0.05, 0.4), 0, 0, 0])
+        Xd = rng.normal(scale=0.3, size=6)
+        t = 0.1 * k
+        geometry = av.scene_geometry(X, t, r.anchors, r.attachments, obs)
+        av.avoidance_input_into(X, Xd, sc.start, sc.goal, K, r.anchors, obs, avoid, geometry, work)
+        fresh = av.avoidance_input_from(
+            X, Xd, sc.start, sc.goal, K, r.anchors, obs, avoid, geometry
+        )
+        for a, b in zip(work[:5], fresh, strict=True):
+            np.testing.assert_array_equal(a, b)
+        active += bool(work[2].any() or work[3].any())
+    assert 5 < active < 40  # both paths were exercised, in alternation
+
+
 # -- bad input -------------------------------------------------------------------------------
 
 

@@ -54,7 +54,7 @@ Two laws share Eq. (8)–(17):
 import numpy as np
 from numba import njit
 
-from .control import regulator_input
+from .control import add_regulator_input
 from .rotation import rotation_matrix
 
 #: sin of the angle between V1 and V2 below which V1 × V2 is treated as degenerate
@@ -67,18 +67,64 @@ CLOSING_SPEED = 0.01
 DODGE_HORIZON = 1.0
 
 
+# Small 3-vectors inside the per-sample work are tuples of floats: numba keeps them in
+# registers, where arrays would be heap allocations (the avoidance law runs every control step).
+
+
+@njit(cache=True, inline="always")
+def _v(a):
+    return (a[0], a[1], a[2])
+
+
+@njit(cache=True, inline="always")
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(cache=True, inline="always")
+def _axpy(a, x, y):
+    """``a·x + y``."""
+    return (a * x[0] + y[0], a * x[1] + y[1], a * x[2] + y[2])
+
+
+@njit(cache=True, inline="always")
+def _scale(a, x):
+    return (a * x[0], a * x[1], a * x[2])
+
+
+@njit(cache=True, inline="always")
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True, inline="always")
+def _norm(v):
+    return np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+
+@njit(cache=True, inline="always")
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True, inline="always")
+def _unit_or(v, n, default):
+    """``v / n`` (``n`` its norm), or ``default`` where ``n`` is zero."""
+    if n == 0.0:
+        return default
+    return (v[0] / n, v[1] / n, v[2] / n)
+
+
 @njit(cache=True)
-def obstacle_center(obstacles, j, t):
-    """Centre [m] and velocity [m/s] of obstacle ``j`` at time ``t`` (world frame)."""
+def _obstacle_center_into(obstacles, j, t, c, v):
+    """Write the centre and velocity of obstacle ``j`` at ``t`` into ``c`` and ``v``."""
     wp_start, wp_t, wp_p, v_after = obstacles[1], obstacles[2], obstacles[3], obstacles[4]
     a, b = wp_start[j], wp_start[j + 1]
-    c = np.empty(3)
-    v = np.zeros(3)
     if t <= wp_t[a]:
-        c[:] = wp_p[a]
-        if b - a == 1 and t == wp_t[a]:
-            v[:] = v_after[j]
-        return c, v
+        for i in range(3):
+            c[i] = wp_p[a, i]
+            v[i] = v_after[j, i] if (b - a == 1 and t == wp_t[a]) else 0.0
+        return
     for k in range(a, b - 1):
         if t <= wp_t[k + 1]:
             h = wp_t[k + 1] - wp_t[k]
@@ -86,24 +132,48 @@ def obstacle_center(obstacles, j, t):
             for i in range(3):
                 c[i] = wp_p[k, i] + s * (wp_p[k + 1, i] - wp_p[k, i])
                 v[i] = (wp_p[k + 1, i] - wp_p[k, i]) / h
-            return c, v
+            return
     dt = t - wp_t[b - 1]
     for i in range(3):
         c[i] = wp_p[b - 1, i] + dt * v_after[j, i]
         v[i] = v_after[j, i]
+
+
+@njit(cache=True)
+def obstacle_center(obstacles, j, t):
+    """Centre [m] and velocity [m/s] of obstacle ``j`` at time ``t`` (world frame).
+
+    Before its first waypoint the obstacle rests there (velocity zero, except a single-waypoint
+    obstacle at exactly that time, which is already moving on); between waypoints it moves
+    linearly; after the last it moves on at its final velocity (Eq. (22) for one waypoint).
+    """
+    c = np.empty(3)
+    v = np.empty(3)
+    _obstacle_center_into(obstacles, j, t, c, v)
     return c, v
 
 
 @njit(cache=True)
-def _norm(v):
-    return np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-
-
-@njit(cache=True)
-def _cross(a, b):
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+def _tangent(V1, V2, V1_fallback):
+    """:func:`tangent_direction` on tuples."""
+    n2 = _norm(V2)
+    if n2 == 0.0:
+        return (1.0, 0.0, 0.0), 4
+    for case in range(4):
+        if case == 0:
+            a = V1
+        elif case == 1:
+            a = V1_fallback
+        elif case == 2:
+            a = (0.0, 0.0, -1.0)  # V2 × ẑ = −ẑ × V2
+        else:
+            a = (-1.0, 0.0, 0.0)
+        V3 = _cross(a, V2)
+        n3 = _norm(V3)
+        na = _norm(a)
+        if na > 0.0 and n3 > DEGENERATE_SIN * na * n2:
+            return (V3[0] / n3, V3[1] / n3, V3[2] / n3), case
+    return (1.0, 0.0, 0.0), 4  # unreachable: x̂ and ẑ cannot both be parallel to V2
 
 
 @njit(cache=True)
@@ -128,24 +198,8 @@ def tangent_direction(V1, V2, V1_fallback):
     case : int
         0 primary, 1 fallback ``V1_fallback × V2``, 2 ``V2 × ẑ``, 3 ``V2 × x̂``, 4 ``V2 = 0``.
     """
-    n2 = _norm(V2)
-    if n2 == 0.0:
-        return np.array([1.0, 0.0, 0.0]), 4
-    for case in range(4):
-        if case == 0:
-            a = V1
-        elif case == 1:
-            a = V1_fallback
-        elif case == 2:
-            a = np.array([0.0, 0.0, -1.0])  # V2 × ẑ = −ẑ × V2
-        else:
-            a = np.array([-1.0, 0.0, 0.0])
-        V3 = _cross(a, V2)
-        n3 = _norm(V3)
-        na = _norm(a)
-        if na > 0.0 and n3 > DEGENERATE_SIN * na * n2:
-            return V3 / n3, case
-    return np.array([1.0, 0.0, 0.0]), 4  # unreachable: x̂ and ẑ cannot both be parallel to V2
+    n, case = _tangent(_v(V1), _v(V2), _v(V1_fallback))
+    return np.array([n[0], n[1], n[2]]), case
 
 
 @njit(cache=True)
@@ -182,6 +236,17 @@ def adaptive_gains(d_ie, d_oe, RR, d_floor, rho=0.0):
 
 
 @njit(cache=True)
+def _segment_distance(X1, X2, Xo):
+    """Distance from ``Xo`` to the segment ``X1 → X2`` [m] (tuples or arrays)."""
+    d = _sub(X2, X1)
+    o = _sub(Xo, X1)
+    dd = _dot(d, d)
+    t = 0.0 if dd == 0.0 else _dot(o, d) / dd
+    tc = min(max(t, 0.0), 1.0)
+    return _norm((o[0] - tc * d[0], o[1] - tc * d[1], o[2] - tc * d[2]))
+
+
+@njit(cache=True)
 def segment_projection(X1, X2, Xo):
     """Projection of ``Xo`` on the line ``X1 → X2`` (Eq. (12)).
 
@@ -202,8 +267,7 @@ def segment_projection(X1, X2, Xo):
         else ((Xo[0] - X1[0]) * d[0] + (Xo[1] - X1[1]) * d[1] + (Xo[2] - X1[2]) * d[2]) / dd
     )
     Xm = X1 + t * d
-    tc = min(max(t, 0.0), 1.0)
-    return t, Xm, _norm(Xo - (X1 + tc * d))
+    return t, Xm, _segment_distance(X1, X2, Xo)
 
 
 @njit(cache=True)
@@ -232,7 +296,46 @@ def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min):
     n3 = _norm(V3c)
     if n3 <= DEGENERATE_SIN * d * _norm(V2c) or n3 == 0.0:
         return np.zeros(3), False
-    return (c_alpha * d / t) * V3c / n3, True
+    f = c_alpha * d / t / n3
+    return np.array([f * V3c[0], f * V3c[1], f * V3c[2]]), True
+
+
+@njit(cache=True)
+def geometry_buffers(m, n):
+    """Uninitialised buffers ``(centers, velocities, tips, tpar, dist)`` for ``m`` obstacles
+    and ``n`` cables (see :func:`scene_geometry`)."""
+    return (np.empty((m, 3)), np.empty((m, 3)), np.empty((n, 3)), np.empty((m, n)),
+            np.empty((m, n)))  # fmt: skip
+
+
+@njit(cache=True)
+def scene_geometry_into(X, t, anchors, attachments, obstacles, geometry):
+    """:func:`scene_geometry` written into the buffers of :func:`geometry_buffers`."""
+    centers, velocities, tips, tpar, dist = geometry
+    m = obstacles[0].shape[0]
+    n = anchors.shape[0]
+    R = rotation_matrix(X[3:6])
+    for i in range(n):
+        for k in range(3):
+            tips[i, k] = (
+                X[k] + R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1]
+                + R[k, 2] * attachments[i, 2]
+            )  # fmt: skip
+    for j in range(m):
+        _obstacle_center_into(obstacles, j, t, centers[j], velocities[j])
+        for i in range(n):
+            d0 = tips[i, 0] - anchors[i, 0]
+            d1 = tips[i, 1] - anchors[i, 1]
+            d2 = tips[i, 2] - anchors[i, 2]
+            o0 = centers[j, 0] - anchors[i, 0]
+            o1 = centers[j, 1] - anchors[i, 1]
+            o2 = centers[j, 2] - anchors[i, 2]
+            dd = d0 * d0 + d1 * d1 + d2 * d2
+            tt = 0.0 if dd == 0.0 else (o0 * d0 + o1 * d1 + o2 * d2) / dd
+            tpar[j, i] = tt
+            tc = min(max(tt, 0.0), 1.0)
+            e0, e1, e2 = o0 - tc * d0, o1 - tc * d1, o2 - tc * d2
+            dist[j, i] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
 
 
 @njit(cache=True)
@@ -250,52 +353,30 @@ def scene_geometry(X, t, anchors, attachments, obstacles):
     dist : ndarray, shape (m, n)
         Distance from each obstacle centre to each cable segment [m].
     """
-    m = obstacles[0].shape[0]
-    n = anchors.shape[0]
-    R = rotation_matrix(X[3:6])
-    tips = np.empty((n, 3))
-    for i in range(n):
-        for k in range(3):
-            tips[i, k] = (
-                X[k] + R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1]
-                + R[k, 2] * attachments[i, 2]
-            )  # fmt: skip
-    centers = np.empty((m, 3))
-    velocities = np.empty((m, 3))
-    tpar = np.empty((m, n))
-    dist = np.empty((m, n))
-    for j in range(m):
-        c, v = obstacle_center(obstacles, j, t)
-        centers[j] = c
-        velocities[j] = v
-        for i in range(n):
-            d0 = tips[i, 0] - anchors[i, 0]
-            d1 = tips[i, 1] - anchors[i, 1]
-            d2 = tips[i, 2] - anchors[i, 2]
-            o0 = c[0] - anchors[i, 0]
-            o1 = c[1] - anchors[i, 1]
-            o2 = c[2] - anchors[i, 2]
-            dd = d0 * d0 + d1 * d1 + d2 * d2
-            tt = 0.0 if dd == 0.0 else (o0 * d0 + o1 * d1 + o2 * d2) / dd
-            tpar[j, i] = tt
-            tc = min(max(tt, 0.0), 1.0)
-            e0, e1, e2 = o0 - tc * d0, o1 - tc * d1, o2 - tc * d2
-            dist[j, i] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-    return centers, velocities, tips, tpar, dist
+    geometry = geometry_buffers(obstacles[0].shape[0], anchors.shape[0])
+    scene_geometry_into(X, t, anchors, attachments, obstacles, geometry)
+    return geometry
 
 
 @njit(cache=True)
-def clearances_from(X, geometry, radius, r_ee):
-    """Signed clearances from :func:`scene_geometry` (see :func:`clearances`)."""
+def clearances_into(X, geometry, radius, r_ee, ee, cab):
+    """Signed clearances from :func:`scene_geometry` written into ``ee`` (m,), ``cab`` (m, n)."""
     centers, dist = geometry[0], geometry[4]
     m, n = dist.shape
-    ee = np.empty(m)
-    cab = np.empty((m, n))
     for j in range(m):
         e0, e1, e2 = X[0] - centers[j, 0], X[1] - centers[j, 1], X[2] - centers[j, 2]
         ee[j] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r_ee - radius[j]
         for i in range(n):
             cab[j, i] = dist[j, i] - radius[j]
+
+
+@njit(cache=True)
+def clearances_from(X, geometry, radius, r_ee):
+    """Signed clearances from :func:`scene_geometry` (see :func:`clearances`)."""
+    m, n = geometry[4].shape
+    ee = np.empty(m)
+    cab = np.empty((m, n))
+    clearances_into(X, geometry, radius, r_ee, ee, cab)
     return ee, cab
 
 
@@ -317,12 +398,35 @@ def clearances(X, t, anchors, attachments, obstacles, r_ee):
 @njit(cache=True)
 def _perp_unit(a, e2, tol):
     """Unit component of ``a`` perpendicular to the unit ``e2``, and whether it is usable."""
-    perp = a - np.dot(a, e2) * e2
+    perp = _axpy(-_dot(a, e2), e2, a)
     npp = _norm(perp)
     na = _norm(a)
     if na > 0.0 and npp > tol * na:
-        return perp / npp, True
+        return (perp[0] / npp, perp[1] / npp, perp[2] / npp), True
     return perp, False
+
+
+@njit(cache=True)
+def _slide(V2, to_anchors, to_goal, V1, V1_fallback):
+    """:func:`slide_direction` on tuples."""
+    n2 = _norm(V2)
+    if n2 == 0.0:
+        return (1.0, 0.0, 0.0)
+    e2 = (V2[0] / n2, V2[1] / n2, V2[2] / n2)
+    up, ok_up = _perp_unit(to_anchors, e2, 0.2)
+    side, ok_side = _perp_unit(to_goal, e2, 1e-3)
+    if ok_up and ok_side:
+        both = (up[0] + side[0], up[1] + side[1], up[2] + side[2])
+        nb = _norm(both)
+        if nb > 1e-6:  # round the anchors' side without turning back from the goal
+            return (both[0] / nb, both[1] / nb, both[2] / nb)
+        return side
+    if ok_up:
+        return up
+    if ok_side:
+        return side
+    n3, _ = _tangent(V1, V2, V1_fallback)
+    return n3
 
 
 @njit(cache=True)
@@ -334,37 +438,39 @@ def slide_direction(V2, to_anchors, to_goal, V1, V1_fallback):
     goal direction's component perpendicular to ``V2`` is the shortest way round. The tangent
     is the sum of the two unit tangents (either alone where the other is degenerate); where both
     are degenerate, the paper's ``V1 × V2`` chain.
+
+    Parameters
+    ----------
+    V2 : ndarray, shape (3,)
+        End-effector to obstacle [m].
+    to_anchors, to_goal : ndarray, shape (3,)
+        End-effector to the anchors' centroid, and to the goal [m].
+    V1, V1_fallback : ndarray, shape (3,)
+        As in :func:`tangent_direction`.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Unit vector perpendicular to ``V2``.
     """
-    n2 = _norm(V2)
-    if n2 == 0.0:
-        return np.array([1.0, 0.0, 0.0])
-    e2 = V2 / n2
-    up, ok_up = _perp_unit(to_anchors, e2, 0.2)
-    side, ok_side = _perp_unit(to_goal, e2, 1e-3)
-    if ok_up and ok_side:
-        both = up + side  # round the anchors' side without turning back from the goal
-        nb = _norm(both)
-        if nb > 1e-6:
-            return both / nb
-        return side
-    if ok_up:
-        return up
-    if ok_side:
-        return side
-    n3, _ = tangent_direction(V1, V2, V1_fallback)
-    return n3
+    n = _slide(_v(V2), _v(to_anchors), _v(to_goal), _v(V1), _v(V1_fallback))
+    return np.array([n[0], n[1], n[2]])
+
+
+@njit(cache=True)
+def _keep_outside(center, point, radius):
+    d = _sub(point, center)
+    nd = _norm(d)
+    if nd >= radius or nd == 0.0:
+        return point  # nd = 0: no direction to push along; the caller's tangent already moved it
+    return _axpy(radius / nd, d, center)
 
 
 @njit(cache=True)
 def keep_outside(center, point, radius):
     """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
-    d = point - center
-    nd = _norm(d)
-    if nd >= radius:
-        return point
-    if nd == 0.0:
-        return point  # no direction to push along; the caller's tangent already moved it
-    return center + (radius / nd) * d
+    q = _keep_outside(_v(center), _v(point), radius)
+    return np.array([q[0], q[1], q[2]])
 
 
 @njit(cache=True)
@@ -417,43 +523,53 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
     head-on approach (``m ≈ 0``) dodges along ``prefer``'s component
     perpendicular to ``w``.
     """
-    ww = w_vec[0] * w_vec[0] + w_vec[1] * w_vec[1] + w_vec[2] * w_vec[2]
+    ww = _dot(w_vec, w_vec)
     if ww < CLOSING_SPEED * CLOSING_SPEED:
         return  # creeping: the approach bound handles it; a prediction would only chatter
     if _norm(r_vec) <= rho and ww < (5.0 * CLOSING_SPEED) ** 2:
         return  # creeping inside the standoff: the approach bound holds it; a dodge would chatter
-    tau = -(r_vec[0] * w_vec[0] + r_vec[1] * w_vec[1] + r_vec[2] * w_vec[2]) / ww
+    tau = -_dot(r_vec, w_vec) / ww
     if tau <= 0.0 or tau >= horizon:
         return
-    miss = r_vec + tau * w_vec
+    miss = _axpy(tau, w_vec, r_vec)
     nm = _norm(miss)
     if nm >= rho:
         return
     if nm > 1e-4:
-        dirn = miss / nm
+        dirn = (miss[0] / nm, miss[1] / nm, miss[2] / nm)
     else:
-        wn = w_vec / np.sqrt(ww)
-        dirn = prefer - np.dot(prefer, wn) * wn
-        nd = _norm(dirn)
+        sw = np.sqrt(ww)
+        wn = (w_vec[0] / sw, w_vec[1] / sw, w_vec[2] / sw)
+        side = _axpy(-_dot(prefer, wn), wn, prefer)
+        nd = _norm(side)
         if nd < 1e-9:
             return
-        dirn = dirn / nd
+        dirn = (side[0] / nd, side[1] / nd, side[2] / nd)
     a = min(2.0 * (rho - nm) / (tau * tau) / lam, a_max)
     for k in range(3):
         u[k] += a * dirn[k]
 
 
 @njit(cache=True)
-def _add_threat(row, e_hat, lam, k_e, gap, r_vec, w_vec, rho):
-    """Fill one row of the threat buffer (layout in :func:`avoidance_input_from`)."""
-    row[0:3] = e_hat
-    row[3] = w_vec[0] * e_hat[0] + w_vec[1] * e_hat[1] + w_vec[2] * e_hat[2]
-    row[4] = lam
-    row[5] = k_e
-    row[6] = gap
-    row[7:10] = r_vec
-    row[10:13] = w_vec
-    row[13] = rho
+def _set_threat(thr, q, e_hat, lam, k_e, gap, r_vec, w_vec, rho):
+    """Fill row ``q`` of the threat buffer (layout in :func:`avoidance_input_into`)."""
+    for k in range(3):
+        thr[q, k] = e_hat[k]
+        thr[q, 7 + k] = r_vec[k]
+        thr[q, 10 + k] = w_vec[k]
+    thr[q, 3] = _dot(w_vec, e_hat)
+    thr[q, 4] = lam
+    thr[q, 5] = k_e
+    thr[q, 6] = gap
+    thr[q, 13] = rho
+
+
+@njit(cache=True)
+def avoidance_workspace(m, n):
+    """Buffers ``(u, u_main, ee_active, cable_active, setpoints, threats)`` of
+    :func:`avoidance_input_into` for ``m`` obstacles and ``n`` cables."""
+    return (np.zeros(6), np.zeros(6), np.zeros(m), np.zeros((m, n)), np.full((m, 3), np.nan),
+            np.empty((m * (n + 1), 14)))  # fmt: skip
 
 
 @njit(cache=True)
@@ -475,6 +591,21 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     to the main signal's approach towards it and brakes a closing threat (:func:`guard_threat`).
     See the module docstring for the two laws.
 
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+        Pose and pose rate.
+    X_start, X_goal : ndarray, shape (6,)
+        Start point (Eq. (8)'s ``X₀``) and set point.
+    K : ndarray, shape (6, 12)
+        Main regulator gain.
+    anchors : ndarray, shape (n, 3)
+        Cable anchors, world frame [m].
+    obstacles, avoid : tuple
+        See the module docstring.
+    geometry : tuple
+        :func:`scene_geometry` at ``X`` and the current time.
+
     Returns
     -------
     u : ndarray, shape (6,)
@@ -487,6 +618,21 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     setpoints : ndarray, shape (m, 3)
         End-effector temporary set point of each obstacle (NaN when inactive).
     """
+    work = avoidance_workspace(obstacles[0].shape[0], anchors.shape[0])
+    avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, geometry, work)
+    return work[0], work[1], work[2], work[3], work[4]
+
+
+@njit(cache=True)
+def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, geometry, work):
+    """:func:`avoidance_input_from` written into the buffers of :func:`avoidance_workspace`.
+
+    Nothing is allocated on the guarded law's path (the control loop calls this every step).
+    The threat buffer holds one row per threat whose approach is bounded once every signal is
+    summed: ``ê`` (0:3), ``v_c`` (3), ``λ`` (4), ``k_e`` (5), gap (6), ``r`` (7:10), ``w``
+    (10:13), ``ρ`` (13).
+    """
+    u, u_main, ee_active, cable_active, setpoints, thr = work
     ee_on, cables_on, RR, c_alpha, c_alpha_c, t_min, d_floor = (
         avoid[0], avoid[1], avoid[2], avoid[3], avoid[4], avoid[5], avoid[6]
     )  # fmt: skip
@@ -495,13 +641,16 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     radius = obstacles[0]
     m = radius.shape[0]
     n = anchors.shape[0]
-    u_main = regulator_input(X, Xd, X_goal, K)
-    ee_active = np.zeros(m)
-    cable_active = np.zeros((m, n))
-    setpoints = np.full((m, 3), np.nan)
+    g = _v(X_goal)
+    u_main[:] = 0.0
+    add_regulator_input(X, Xd, g, X_goal, K, 1.0, u_main)
+    u[:] = u_main
+    ee_active[:] = 0.0
+    cable_active[:] = 0.0
+    setpoints[:] = np.nan
     if not (ee_on or cables_on) or m == 0:
-        return u_main, u_main, ee_active, cable_active, setpoints
-    centers, dists = geometry[0], geometry[4]
+        return
+    centers, velocities, tips, tpar, dists = geometry
     near = False
     for j in range(m):
         d0, d1, d2 = centers[j, 0] - X[0], centers[j, 1] - X[1], centers[j, 2] - X[2]
@@ -509,98 +658,93 @@ def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
             near = True
             break
     if not near:  # nothing within any safety sphere: the main signal alone (Eq. (5))
-        return u_main, u_main, ee_active, cable_active, setpoints
-    p = X[0:3]
-    v = Xd[0:3]
-    to_goal = X_goal[0:3] - p
-    V1 = X_start[0:3] - p
-    V1f = p - X_goal[0:3]
-    to_anchors = -p.copy()
+        return
+    p = _v(X)
+    v = _v(Xd)
+    to_goal = _sub(g, p)
+    V1 = _sub(_v(X_start), p)
+    V1f = _sub(p, g)
+    ta0, ta1, ta2 = -p[0], -p[1], -p[2]
     for i in range(n):
-        to_anchors += anchors[i] / n
+        ta0 += anchors[i, 0] / n
+        ta1 += anchors[i, 1] / n
+        ta2 += anchors[i, 2] / n
+    to_anchors = (ta0, ta1, ta2)
     d_ie = _norm(V1)
     k_e = 1.0
-    u_avoid = np.zeros(6)
-    # guarded law: threats whose approach is bounded once every signal is summed
-    # one row per threat: ê (0:3), v_c (3), λ (4), k_e (5), gap (6), r (7:10), w (10:13), ρ (13)
+    u[:] = 0.0  # the avoidance terms; the main signal is added with its weight at the end
     n_thr = 0
-    thr = np.empty((m * (n + 1), 14))
-    target = X_goal.copy()
-    centers, velocities, tips, tpar, dists = geometry
     for j in range(m):
-        c = centers[j]
-        vo = velocities[j]
-        V2 = c - p
+        c = _v(centers[j])
+        vo = _v(velocities[j])
+        V2 = _sub(c, p)
         d_oe = _norm(V2)
-        closing = np.dot(v - vo, V2) > CLOSING_SPEED * d_oe
+        rel = _sub(v, vo)
+        closing = _dot(rel, V2) > CLOSING_SPEED * d_oe
         if ee_on and d_oe < RR:
             if guarded:
                 rho = min(radius[j] + r_ee + margin, RR - d_floor)
-                # the obstacle blocks the straight way to the goal
-                _, _, d_path = segment_projection(p, X_goal[0:3], c)
-                ahead = d_path < rho
+                ahead = _segment_distance(p, g, c) < rho  # it blocks the straight way to the goal
                 k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
-                _add_threat(thr[n_thr], V2 / max(d_oe, 1e-12), 1.0, k_e_j,
-                            max(d_oe - rho, d_floor), p - c, v - vo, rho)  # fmt: skip
+                e_hat = _scale(1.0 / max(d_oe, 1e-12), V2)
+                _set_threat(thr, n_thr, e_hat, 1.0, k_e_j, max(d_oe - rho, d_floor),
+                            _sub(p, c), rel, rho)  # fmt: skip
                 n_thr += 1
                 if ahead or closing:
-                    n3 = slide_direction(V2, to_anchors, to_goal, V1, V1f)
+                    n3 = _slide(V2, to_anchors, to_goal, V1, V1f)
                     # α(d) capped at RR: the temporary set point stays within sensing range
-                    sp = keep_outside(c, p + min(c_alpha * d_oe, RR) * n3, rho)
-                    target[0:3] = sp
-                    u_avoid += k_o * regulator_input(X, Xd, target, K_o)
+                    sp = _keep_outside(c, _axpy(min(c_alpha * d_oe, RR), n3, p), rho)
+                    add_regulator_input(X, Xd, sp, X_goal, K_o, k_o, u)
                     ee_active[j] = 1.0
-                    setpoints[j] = sp
+                    setpoints[j, 0], setpoints[j, 1], setpoints[j, 2] = sp
             else:
-                n3, _ = tangent_direction(V1, V2, V1f)
-                sp = p + (c_alpha * d_oe) * n3
+                n3, _ = _tangent(V1, V2, V1f)
+                sp = _axpy(c_alpha * d_oe, n3, p)
                 k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, 0.0)
-                target[0:3] = sp
-                u_avoid += k_o * regulator_input(X, Xd, target, K_o)
+                add_regulator_input(X, Xd, sp, X_goal, K_o, k_o, u)
                 k_e = min(k_e, k_e_j)
                 ee_active[j] = 1.0
-                setpoints[j] = sp
-        if cables_on:
-            ee_clear = d_oe - r_ee
-            for i in range(n):
-                dist = dists[j, i]
-                if dist >= RR:
+                setpoints[j, 0], setpoints[j, 1], setpoints[j, 2] = sp
+        if not cables_on:
+            continue
+        ee_clear = d_oe - r_ee
+        for i in range(n):
+            dist = dists[j, i]
+            if dist >= RR:
+                continue
+            tc = tpar[j, i]
+            if guarded:
+                # Where the end-effector is the nearer part its own term acts instead. An
+                # anchored cable cannot go round an obstacle, only keep it on the side it is
+                # on, so the cable is only guarded: the main signal's approach is faded out at
+                # the standoff and a closing cable point is braked (or stepped away from a
+                # moving obstacle). A set-point push here would balance the main signal far
+                # from the goal and hold the end-effector there.
+                if dist >= ee_clear or tc < t_min or tc > 1.0 or dist == 0.0:
                     continue
-                X2 = tips[i]
-                tc = tpar[j, i]
-                Xm = anchors[i] + tc * (X2 - anchors[i])
-                if guarded:
-                    # Where the end-effector is the nearer part its own term acts instead. An
-                    # anchored cable cannot go round an obstacle, only keep it on the side it
-                    # is on, so the cable is only guarded: the main signal's approach is faded
-                    # out at the standoff and a closing cable point is braked (or stepped away
-                    # from a moving obstacle). A set-point push here would balance the main
-                    # signal far from the goal and hold the end-effector there.
-                    if dist >= ee_clear or tc < t_min or tc > 1.0 or dist == 0.0:
-                        continue
-                    rho = min(radius[j] + margin, RR - d_floor)
-                    # the approach fades over one margin above the standoff (over the whole
-                    # safety sphere it would slow every goal that lies near a cable)
-                    k_e_j = min(max((dist - rho) / max(margin, d_floor), 0.0), 1.0)
-                    _add_threat(thr[n_thr], (c - Xm) / dist, tc, k_e_j,
-                                max(dist - rho, d_floor), Xm - c, tc * v - vo, rho)  # fmt: skip
-                    n_thr += 1
-                    cable_active[j, i] = 1.0
-                    continue
-                else:
-                    shift, ok = cable_setpoint_shift(anchors[i], X2, c, c_alpha_c, t_min)
-                    if not ok:
-                        continue
-                    k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, 0.0)
-                    k_e = min(k_e, k_e_j)
-                target[0:3] = p + shift
-                u_avoid += k_o * regulator_input(X, Xd, target, K_o)
+                a = _v(anchors[i])
+                Xm = _axpy(tc, _sub(_v(tips[i]), a), a)
+                rho = min(radius[j] + margin, RR - d_floor)
+                # the approach fades over one margin above the standoff (over the whole safety
+                # sphere it would slow every goal that lies near a cable)
+                k_e_j = min(max((dist - rho) / max(margin, d_floor), 0.0), 1.0)
+                _set_threat(thr, n_thr, _scale(1.0 / dist, _sub(c, Xm)), tc, k_e_j,
+                            max(dist - rho, d_floor), _sub(Xm, c), _axpy(tc, v, _scale(-1.0, vo)),
+                            rho)  # fmt: skip
+                n_thr += 1
                 cable_active[j, i] = 1.0
-    u = k_e * u_main + u_avoid
+            else:
+                shift, ok = cable_setpoint_shift(anchors[i], tips[i], centers[j], c_alpha_c, t_min)
+                if not ok:
+                    continue
+                k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, 0.0)
+                k_e = min(k_e, k_e_j)
+                add_regulator_input(X, Xd, _axpy(1.0, _v(shift), p), X_goal, K_o, k_o, u)
+                cable_active[j, i] = 1.0
+    for k in range(6):
+        u[k] += k_e * u_main[k]
     for q in range(n_thr):
-        row = thr[q]
-        dodge_threat(u, row[7:10], row[10:13], row[4], row[13], DODGE_HORIZON, a_max, to_anchors)
+        dodge_threat(u, thr[q, 7:10], thr[q, 10:13], thr[q, 4], thr[q, 13], DODGE_HORIZON, a_max,
+                     to_anchors)  # fmt: skip
     for q in range(n_thr):
-        row = thr[q]
-        guard_threat(u, row[3], row[0:3], row[4], row[5], row[6], a_max)
-    return u, u_main, ee_active, cable_active, setpoints
+        guard_threat(u, thr[q, 3], thr[q, 0:3], thr[q, 4], thr[q, 5], thr[q, 6], a_max)

@@ -33,11 +33,39 @@ def regulator_input(X, Xd, X_goal, K):
     ndarray, shape (6,)
         ``u* = −K [X − X_goal; Ẋ]`` [m/s², rad/s²].
     """
-    e = np.empty(12)
-    for k in range(6):
-        e[k] = X[k] - X_goal[k]
-        e[6 + k] = Xd[k]
-    return -matvec(K, e)
+    u = np.zeros(6)
+    add_regulator_input(X, Xd, X_goal, X_goal, K, 1.0, u)
+    return u
+
+
+@njit(cache=True)
+def add_regulator_input(X, Xd, p_goal, X_goal, K, scale, out):
+    """``out += scale · u*`` for the set point with translation ``p_goal``, orientation ``X_goal``.
+
+    Eq. (5) for a temporary set point (Eq. (10)) without building it: the avoidance law adds
+    several of these per control step and allocates nothing.
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+    p_goal : tuple or ndarray, shape (3,)
+        Set-point translation [m].
+    X_goal : ndarray, shape (6,)
+        Its orientation ``X_goal[3:6]`` is used [rad].
+    K : ndarray, shape (6, 12)
+    scale : float
+    out : ndarray, shape (6,)
+        Accumulated into.
+    """
+    for r in range(6):
+        acc = 0.0
+        for k in range(3):
+            acc += K[r, k] * (X[k] - p_goal[k])
+        for k in range(3, 6):
+            acc += K[r, k] * (X[k] - X_goal[k])
+        for k in range(6):
+            acc += K[r, 6 + k] * Xd[k]
+        out[r] -= scale * acc
 
 
 @njit(cache=True)

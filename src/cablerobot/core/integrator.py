@@ -18,7 +18,14 @@ fourth-order Runge–Kutta scheme at step ``dt``.
 import numpy as np
 from numba import njit
 
-from .avoidance import LAW_GUARDED, avoidance_input_from, clearances_from, scene_geometry
+from .avoidance import (
+    LAW_GUARDED,
+    avoidance_input_into,
+    avoidance_workspace,
+    clearances_into,
+    geometry_buffers,
+    scene_geometry_into,
+)
 from .control import feedback_linearization_given, tension_feasible_blend_given
 from .dynamics import forward_dynamics_given
 from .kinematics import cable_state
@@ -167,12 +174,14 @@ def run_closed_loop(
     Lae = np.zeros((m, n_obs))
     Lac = np.zeros((m, n_obs, n))
     Lsp = np.full((m, n_obs, 3), np.nan)
-    ee_act = np.zeros(n_obs)
-    cab_act = np.zeros((n_obs, n))
-    setp = np.full((n_obs, 3), np.nan)
+    # buffers reused at every sample: the loop allocates nothing for the obstacles
+    work = avoidance_workspace(n_obs, n)
+    ee_act, cab_act, setp = work[2], work[3], work[4]
+    geometry = geometry_buffers(n_obs, n)
+    ce = np.empty(n_obs)
+    cc = np.empty((n_obs, n))
     r_ee = avoid[7]
     r = plant[5]
-    geometry = scene_geometry(X0, 0.0, plant[0], plant[1], obstacles)
     X = X0.copy()
     Xd = Xd0.copy()
     tau = np.zeros(n)
@@ -184,11 +193,11 @@ def run_closed_loop(
         if n_obs > 0:
             # one geometry per sample serves the law (model) and the log (plant); they differ
             # only if the model's geometry differs, which Scenario does not allow
-            geometry = scene_geometry(X, k * dt, plant[0], plant[1], obstacles)
+            scene_geometry_into(X, k * dt, plant[0], plant[1], obstacles, geometry)
         if k % ctrl_every == 0:
-            u, u_main, ee_act, cab_act, setp = avoidance_input_from(
-                X, Xd, X0, X_goal, K, model_hat[0], obstacles, avoid, geometry
-            )
+            avoidance_input_into(X, Xd, X0, X_goal, K, model_hat[0], obstacles, avoid, geometry,
+                                 work)  # fmt: skip
+            u, u_main = work[0], work[1]
             if avoid[9] == LAW_GUARDED and n_obs > 0:
                 # the avoidance contribution never asks a cable to push (below the floor)
                 u, Tc, tau, _, okc = tension_feasible_blend_given(
@@ -223,7 +232,7 @@ def run_closed_loop(
             Ltau[k] = tau
         Lw[k] = omega
         if n_obs > 0:
-            ce, cc = clearances_from(X, geometry, obstacles[0], r_ee)
+            clearances_into(X, geometry, obstacles[0], r_ee, ce, cc)
             Lce[k] = ce
             Lcc[k] = cc
         Lae[k] = ee_act
