@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 
 import cablerobot as cr
 from cablerobot.core import avoidance as av
-from cablerobot.core.control import feedback_linearization, tension_feasible_blend
+from cablerobot.core.control import feedback_linearization, tension_feasible_command
+from cablerobot.core.linalg import lower_bounded_lsq
 from cablerobot.obstacles import AvoidanceSettings, Obstacle, pack_obstacles
 
 vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
@@ -105,19 +106,85 @@ def test_clearances_hand_case():
     assert cab[0, 2] == pytest.approx(np.linalg.norm(c - (a1 + t * (a2 - a1))) - 0.025)
 
 
-def test_tension_feasible_blend_keeps_the_floor():
+@given(st.integers(0, 10_000))
+def test_lower_bounded_lsq_matches_scipy(seed):
+    from scipy.optimize import lsq_linear
+
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(6, 6)) + 3 * np.eye(6)
+    x0 = rng.normal(size=6)
+    lb = rng.normal(size=6) * 0.5
+    x, ok = lower_bounded_lsq(A.T @ A, x0, lb)
+    ref = lsq_linear(A, A @ x0, bounds=(lb, np.inf), tol=1e-12).x
+    assert ok and np.all(x >= lb)
+    np.testing.assert_allclose(x, ref, atol=1e-7)
+
+
+def _qp_reference(X, Xd, u, model, floor, W, E, b):
+    from scipy.optimize import minimize
+
+    T = lambda v: feedback_linearization(X, Xd, v, model)[0]  # noqa: E731
+    cons = [{"type": "ineq", "fun": lambda v: T(v) - floor}]
+    if len(b):
+        cons.append({"type": "ineq", "fun": lambda v: b - E @ v})
+    res = minimize(lambda v: (v - u) @ W @ (v - u), np.zeros(6), constraints=cons,
+                   method="SLSQP", options={"ftol": 1e-10, "maxiter": 500})  # fmt: skip
+    assert res.success
+    return res.x
+
+
+def test_tension_feasible_command_keeps_the_floor_and_is_the_nearest():
     robot = cr.load_robot("icasbot")
     model = robot.model(1.0)
-    X, Xd = np.array([0.0, 0.0, 0.3, 0, 0, 0]), np.zeros(6)
-    u_base = np.zeros(6)
-    u = np.array([0.0, 0.0, 30.0, 0, 0, 0])  # 30 m/s² downward: cables would have to push
+    X, Xd = np.array([0.05, 0.0, 0.3, 0, 0, 0]), np.zeros(6)
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    # 30 m/s² downward: the cables would have to push
+    u = np.array([2.0, 0.0, 30.0, 0, 0, 0])
     assert feedback_linearization(X, Xd, u, model)[0].min() < 0
-    u2, T2, tau2, lam, ok = tension_feasible_blend(X, Xd, u_base, u, model, 1.0)
-    T, tau, _ = feedback_linearization(X, Xd, u2, model)
-    assert ok and 0 < lam < 1 and T.min() == pytest.approx(1.0, abs=1e-9)
-    # the blend's tensions and torques are those of the blended command (affine in it)
-    np.testing.assert_allclose(T2, T, atol=1e-9)
-    np.testing.assert_allclose(tau2, tau, atol=1e-12)
+    E, b = np.zeros((1, 6)), np.zeros(1)
+    v, T, tau, changed, ok = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, 0)
+    assert ok and changed and T.min() == pytest.approx(1.0, abs=1e-9) and T.min() >= 1.0 - 1e-9
+    np.testing.assert_allclose(v, _qp_reference(X, Xd, u, model, 1.0, W, E, b), atol=1e-4)
+    # the tensions and torques returned are those of the command returned (Eq. (6))
+    T2, tau2, _ = feedback_linearization(X, Xd, v, model)
+    np.testing.assert_allclose(T, T2, atol=1e-9)
+    np.testing.assert_allclose(tau, tau2, atol=1e-12)
+    # a feasible command passes unchanged
+    u_ok = np.array([0.0, 0.0, -1.0, 0, 0, 0])
+    v, _, _, changed, _ = tension_feasible_command(X, Xd, u_ok, model, 1.0, W, E, b, 0)
+    assert not changed and np.array_equal(v, u_ok)
+
+
+def test_tension_feasible_command_keeps_the_approach_limits():
+    # the limit forbids giving way along +x (towards an obstacle); the answer matches the
+    # constrained optimum up to the penalty's softness
+    robot = cr.load_robot("icasbot")
+    model = robot.model(1.0)
+    X, Xd = np.array([0.05, 0.0, 0.3, 0, 0, 0]), np.zeros(6)
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    u = np.array([-3.0, 1.0, 25.0, 0, 0, 0])
+    E = np.array([[1.0, 0, 0, 0, 0, 0]])
+    b = np.array([-3.0])
+    free, *_ = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, 0)
+    assert free[0] > -3.0 + 0.05  # unlimited, the nearest command gives way along +x
+    v, T, _, _, ok = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, 1)
+    assert ok and T.min() >= 1.0 - 1e-9
+    # a stiff penalty (PENALTY_WEIGHT = 1e4), not a hard constraint: 0.1 % of the violation left
+    assert v[0] + 3.0 <= 1e-3 * (free[0] + 3.0)
+    np.testing.assert_allclose(v, _qp_reference(X, Xd, u, model, 1.0, W, E, b), atol=5e-3)
+
+
+def test_guard_wall_pushes_a_threat_back_out_of_the_standoff():
+    e = np.array([1.0, 0.0, 0.0])  # towards the obstacle
+    u = np.zeros(6)
+    bound = av.guard_threat(u, 0.0, e, 1.0, 0.0, 0.01, 10.0, 0.002, 300.0)
+    assert u[0] == pytest.approx(-300.0 * 0.002) and bound == pytest.approx(u[0])
+    u = np.array([5.0, 1.0, 0.0, 0, 0, 0])  # outside the standoff, not closing: k_e fades it
+    av.guard_threat(u, 0.0, e, 1.0, 0.5, 0.05, 10.0, -0.01, 300.0)
+    assert u[0] == pytest.approx(2.5) and u[1] == 1.0
+    u = np.zeros(6)  # deep inside and closing: capped at a_max
+    av.guard_threat(u, 1.0, e, 0.5, 0.0, 0.01, 10.0, 0.05, 300.0)
+    assert u[0] == pytest.approx(-10.0)
 
 
 def test_reused_workspace_gives_the_fresh_answer():
@@ -215,14 +282,17 @@ def test_moving_obstacle_is_bypassed(runs):
 def test_cable_case_keeps_the_cable_off_the_obstacle(runs):
     sc, off, on = runs["sec32-cable"]
     o = on.summary["obstacles"]
-    assert o["min_cable_clearance"] > off.summary["obstacles"]["min_cable_clearance"] + 0.01
-    # the goal pose itself holds cable 1 only this far from the obstacle: the run cannot beat it
-    _, cab = av.clearances(
-        on.X[-1], on.t[-1], sc.robot.anchors, sc.robot.attachments, sc.packed_obstacles(),
+    assert o["min_cable_clearance"] >= 0.025 and not o["collided"]
+    assert o["min_cable_clearance"] > off.summary["obstacles"]["min_cable_clearance"] + 0.015
+    # the goal pose itself holds cable 1 closer than the margin (and the Section 3.1 load sags
+    # it closer still): the run stops short of it, with the cable at the standoff
+    goal_clear = av.clearances(
+        sc.goal, on.t[-1], sc.robot.anchors, sc.robot.attachments, sc.packed_obstacles(),
         sc.robot.ee_radius,
-    )  # fmt: skip
-    assert o["min_cable_clearance"] >= cab.min() - 1e-3
-    assert on.summary["final_position_error_norm"] < 0.02
+    )[1].min()  # fmt: skip
+    assert goal_clear < sc.avoidance.margin
+    assert o["min_cable_clearance"] > goal_clear + 0.002
+    assert 0.01 < on.summary["final_position_error_norm"] < 0.05
 
 
 def test_paper_law_is_available_and_differs(runs):

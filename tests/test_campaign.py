@@ -21,8 +21,10 @@ def test_draws_are_reproducible_and_mixed(campaign):
 
 def test_guarded_law_success_rate(campaign):
     _, s = campaign
-    # Measured 185 / 200 (92.5 %) with seed 20261213; the issue asks for 95 % and this falls
-    # short (see README). The bound guards against regressions of the law as it stands.
+    # The issue's target: 95 %. Measured 198 / 200 with seed 20261213 (README; 191 / 200 with
+    # seed 7), so a regression of more than six runs fails here.
     assert s["runs"] == 200
-    assert s["success_rate"] >= 0.92
-    assert s["static_successes"] >= 97
+    assert s["success_rate"] >= 0.95
+    assert s["static_successes"] >= 98
+    # a run that fails must not fail by running away (the law's fall limit, rotation weight)
+    assert s["collisions"] <= 3

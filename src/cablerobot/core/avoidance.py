@@ -21,8 +21,8 @@ lever rule (Eq. (15)), ``d_floor`` the distance below which Eq. (17)'s gain stop
 ``r_ee`` the end-effector sphere [m], ``K_o`` (6, 12) the LQR gain of the temporary set point,
 ``law`` one of ``LAW_PAPER`` / ``LAW_GUARDED``, ``margin`` the clearance the guarded law keeps
 its temporary set points at [m], ``a_max`` the guarded law's largest braking acceleration
-[m/s²] and ``tension_floor`` the commanded tension below which the guarded law scales its
-avoidance contribution back [N] (:func:`cablerobot.core.control.tension_feasible_blend`).
+[m/s²] and ``tension_floor`` the smallest tension the guarded law commands [N]
+(:func:`cablerobot.core.control.tension_feasible_command`).
 
 Two laws share Eq. (8)–(17):
 
@@ -44,11 +44,15 @@ Two laws share Eq. (8)–(17):
     4. a cable is only guarded (no set-point push: an anchored cable cannot go round an
        obstacle), and only where it, not the end-effector sphere, is the nearer part;
     5. once every signal is summed, each threat's approach is faded by its ``k_e`` and braked to
-       stop at the standoff while closing (:func:`guard_threat`), and a predicted near miss gets
-       the lateral acceleration that widens it (:func:`dodge_threat`), so a moving obstacle is
-       dodged across its path rather than fled from;
-    6. the avoidance contribution is scaled back where it would command a tension below the
-       floor (:func:`cablerobot.core.control.tension_feasible_blend`).
+       stop at the standoff while closing, and pushed back out by a stiff, critically damped
+       wall (stiffness ``a_max / margin``) inside it (:func:`guard_threat`); a predicted near
+       miss gets the lateral acceleration that widens it (:func:`dodge_threat`), so a moving
+       obstacle is dodged across its path rather than fled from;
+    6. a command that would need a tension below the floor is replaced by the nearest one that
+       does not and that still keeps every threat's approach bound (as a stiff penalty:
+       :func:`cablerobot.core.control.tension_feasible_command`): a suspended robot brakes an
+       upward approach only as fast as gravity allows, so the command gives way in the other
+       directions and in orientation, not towards the obstacle.
 """
 
 import numpy as np
@@ -65,6 +69,10 @@ LAW_GUARDED = 1
 CLOSING_SPEED = 0.01
 #: how far ahead the guarded law predicts a near miss [s]
 DODGE_HORIZON = 1.0
+#: most acceleration away from the anchors that giving way to the tension floor may add [m/s²]
+FALL_LIMIT = 2.0
+#: rotational accelerations weigh as the translation they give at this radius [m]
+ROTATION_LEVER = 3.0
 
 
 # Small 3-vectors inside the per-sample work are tuples of floats: numba keeps them in
@@ -474,16 +482,18 @@ def keep_outside(center, point, radius):
 
 
 @njit(cache=True)
-def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max):
+def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0.0):
     """Guarded law: bound the command's approach towards one threat (modifies ``u`` in place).
 
     With ``a = u·ê`` the commanded acceleration towards the obstacle: while the threat is not
     closing in, an approach ``a > 0`` is weighted by ``k_e`` (Eq. (17)'s main-signal gain,
     applied to the approach only, so the tangential part still carries the end-effector on
     towards the goal); while it closes in at ``v_c``, ``a`` is held at or below
-    ``−v_c² / (2 gap)``, the deceleration that stops it at the standoff (up to ``a_max``). Both
-    act through the lever factor ``lam``: the threat point moves ``lam`` times the
-    end-effector's translation.
+    ``−v_c² / (2 gap)``, the deceleration that stops it at the standoff (up to ``a_max``).
+    Inside the standoff (``depth > 0``) ``a`` is held at or below ``−(k_w depth + 2√k_w v_c)``,
+    a critically damped wall of stiffness ``k_w`` that pushes the threat back out against
+    whatever carried it in (model error, a moving obstacle). All act through the lever factor
+    ``lam``: the threat point moves ``lam`` times the end-effector's translation.
 
     Parameters
     ----------
@@ -501,13 +511,26 @@ def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max):
         Distance left to the standoff [m] (floored by the caller).
     a_max : float
         Largest braking acceleration of the end-effector [m/s²].
+    depth : float
+        How far the threat point is inside the standoff [m] (≤ 0 outside).
+    stiffness : float
+        ``k_w`` [1/s²].
+
+    Returns
+    -------
+    float
+        The bound now met, ``u·ê`` [m/s²].
     """
     a_in = u[0] * e_hat[0] + u[1] * e_hat[1] + u[2] * e_hat[2]
     target = k_e * a_in if a_in > 0.0 else a_in
     if v_close > 0.0:
         target = min(target, -min(v_close * v_close / (2.0 * gap) / lam, a_max))
+    if depth > 0.0:
+        push = (stiffness * depth + 2.0 * np.sqrt(stiffness) * v_close) / lam
+        target = min(target, -min(push, a_max))
     for k in range(3):
         u[k] += (target - a_in) * e_hat[k]
+    return target
 
 
 @njit(cache=True)
@@ -551,7 +574,7 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
 
 
 @njit(cache=True)
-def _set_threat(thr, q, e_hat, lam, k_e, gap, r_vec, w_vec, rho):
+def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec):
     """Fill row ``q`` of the threat buffer (layout in :func:`avoidance_input_into`)."""
     for k in range(3):
         thr[q, k] = e_hat[k]
@@ -560,16 +583,21 @@ def _set_threat(thr, q, e_hat, lam, k_e, gap, r_vec, w_vec, rho):
     thr[q, 3] = _dot(w_vec, e_hat)
     thr[q, 4] = lam
     thr[q, 5] = k_e
-    thr[q, 6] = gap
+    thr[q, 6] = max(dist - rho, d_floor)
     thr[q, 13] = rho
+    thr[q, 14] = rho - dist
 
 
 @njit(cache=True)
 def avoidance_workspace(m, n):
-    """Buffers ``(u, u_main, ee_active, cable_active, setpoints, threats)`` of
-    :func:`avoidance_input_into` for ``m`` obstacles and ``n`` cables."""
+    """Buffers of :func:`avoidance_input_into` for ``m`` obstacles and ``n`` cables.
+
+    ``(u, u_main, ee_active, cable_active, setpoints, threats, metric, limits, bounds,
+    status)``.
+    """
+    k = m * (n + 1) + 1
     return (np.zeros(6), np.zeros(6), np.zeros(m), np.zeros((m, n)), np.full((m, 3), np.nan),
-            np.empty((m * (n + 1), 14)))  # fmt: skip
+            np.empty((k, 15)), np.eye(6), np.zeros((k, 6)), np.zeros(k), np.zeros(2))  # fmt: skip
 
 
 @njit(cache=True)
@@ -630,9 +658,12 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     Nothing is allocated on the guarded law's path (the control loop calls this every step).
     The threat buffer holds one row per threat whose approach is bounded once every signal is
     summed: ``ê`` (0:3), ``v_c`` (3), ``λ`` (4), ``k_e`` (5), gap (6), ``r`` (7:10), ``w``
-    (10:13), ``ρ`` (13).
+    (10:13), ``ρ`` (13), depth inside the standoff (14). For
+    :func:`cablerobot.core.control.tension_feasible_command` it leaves the metric in ``metric``
+    and the approach bounds ``limits[q]·u ≤ bounds[q]`` of the ``status[1]`` threats;
+    ``status[0]`` is 1.0 when some obstacle is within a safety sphere.
     """
-    u, u_main, ee_active, cable_active, setpoints, thr = work
+    u, u_main, ee_active, cable_active, setpoints, thr, metric, limits, bounds, status = work
     ee_on, cables_on, RR, c_alpha, c_alpha_c, t_min, d_floor = (
         avoid[0], avoid[1], avoid[2], avoid[3], avoid[4], avoid[5], avoid[6]
     )  # fmt: skip
@@ -648,6 +679,12 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     ee_active[:] = 0.0
     cable_active[:] = 0.0
     setpoints[:] = np.nan
+    status[0] = 0.0
+    status[1] = 0.0
+    metric[:, :] = 0.0
+    for k in range(3):
+        metric[k, k] = 1.0
+        metric[3 + k, 3 + k] = ROTATION_LEVER * ROTATION_LEVER
     if not (ee_on or cables_on) or m == 0:
         return
     centers, velocities, tips, tpar, dists = geometry
@@ -659,6 +696,8 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
             break
     if not near:  # nothing within any safety sphere: the main signal alone (Eq. (5))
         return
+    status[0] = 1.0
+    wall = a_max / max(margin, d_floor)
     p = _v(X)
     v = _v(Xd)
     to_goal = _sub(g, p)
@@ -687,8 +726,7 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
                 ahead = _segment_distance(p, g, c) < rho  # it blocks the straight way to the goal
                 k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
                 e_hat = _scale(1.0 / max(d_oe, 1e-12), V2)
-                _set_threat(thr, n_thr, e_hat, 1.0, k_e_j, max(d_oe - rho, d_floor),
-                            _sub(p, c), rel, rho)  # fmt: skip
+                _set_threat(thr, n_thr, e_hat, 1.0, k_e_j, d_oe, rho, d_floor, _sub(p, c), rel)
                 n_thr += 1
                 if ahead or closing:
                     n3 = _slide(V2, to_anchors, to_goal, V1, V1f)
@@ -728,9 +766,8 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
                 # the approach fades over one margin above the standoff (over the whole safety
                 # sphere it would slow every goal that lies near a cable)
                 k_e_j = min(max((dist - rho) / max(margin, d_floor), 0.0), 1.0)
-                _set_threat(thr, n_thr, _scale(1.0 / dist, _sub(c, Xm)), tc, k_e_j,
-                            max(dist - rho, d_floor), _sub(Xm, c), _axpy(tc, v, _scale(-1.0, vo)),
-                            rho)  # fmt: skip
+                _set_threat(thr, n_thr, _scale(1.0 / dist, _sub(c, Xm)), tc, k_e_j, dist, rho,
+                            d_floor, _sub(Xm, c), _axpy(tc, v, _scale(-1.0, vo)))  # fmt: skip
                 n_thr += 1
                 cable_active[j, i] = 1.0
             else:
@@ -747,4 +784,18 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
         dodge_threat(u, thr[q, 7:10], thr[q, 10:13], thr[q, 4], thr[q, 13], DODGE_HORIZON, a_max,
                      to_anchors)  # fmt: skip
     for q in range(n_thr):
-        guard_threat(u, thr[q, 3], thr[q, 0:3], thr[q, 4], thr[q, 5], thr[q, 6], a_max)
+        bounds[q] = guard_threat(u, thr[q, 3], thr[q, 0:3], thr[q, 4], thr[q, 5], thr[q, 6],
+                                 a_max, thr[q, 14], wall)  # fmt: skip
+        limits[q, 0:3] = thr[q, 0:3]
+        limits[q, 3:6] = 0.0
+    # giving way may not drop the end-effector away from the anchors faster than FALL_LIMIT
+    # beyond the command: on a suspended robot that is the one escape always feasible, and low
+    # in the workspace, where the cables are steep and lateral authority small, it runs away
+    na = _norm(to_anchors)
+    if na > 0.0:
+        for k in range(3):
+            limits[n_thr, k] = -to_anchors[k] / na
+        limits[n_thr, 3:6] = 0.0
+        bounds[n_thr] = -_dot(u, to_anchors) / na + FALL_LIMIT
+        n_thr += 1
+    status[1] = n_thr

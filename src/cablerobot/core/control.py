@@ -9,10 +9,13 @@ The regulator gives ``v = Ẍ_d + u*`` with ``Ẍ_d = 0`` and ``u* = −K e_r`` 
 import numpy as np
 from numba import njit
 
-from .dynamics import generalized_force
+from .dynamics import generalized_force, solve_mass_matrix
 from .kinematics import cable_state
-from .linalg import matvec, solve
+from .linalg import lower_bounded_lsq, matvec, solve
 from .motors import drum_speeds, motor_torques
+
+#: weight of a crossed limit in :func:`tension_feasible_command`, against 1 for the command
+PENALTY_WEIGHT = 1.0e4
 
 
 @njit(cache=True)
@@ -108,46 +111,110 @@ def feedback_linearization_given(X, Xd, v, model_hat, S, bias):
 
 
 @njit(cache=True)
-def tension_feasible_blend(X, Xd, u_base, u, model_hat, floor):
-    """Largest share of ``u − u_base`` whose commanded tensions stay at or above ``floor``.
+def tension_feasible_command(X, Xd, u, model_hat, floor, W, E, bound, n_bound):
+    """The command nearest to ``u`` whose commanded tensions all stay at or above ``floor``.
 
-    Commanded tensions and torques are affine in the commanded acceleration (Eq. (6)), so
-    along ``u_base + λ (u − u_base)`` they are ``T(λ) = T_base + λ (T_u − T_base)`` (and
-    likewise ``τ``), and the largest feasible ``λ ∈ [0, 1]`` follows cable by cable. Where
-    ``u_base`` itself commands a tension below the floor, that cable does not limit ``λ`` (the
-    base command is not this function's to change).
+    Commanded tensions are affine in the commanded acceleration (Eq. (6)):
+    ``T(v) = T_u + S_J⁻ᵀ D̂ (u − v)``, so ``v(T) = u − D̂⁻¹ S_Jᵀ (T − T_u)``, and every tension
+    vector ``T ≥ floor`` has a command. The one returned minimises
+
+        (v − u)ᵀ W (v − u) + w Σ_j max(0, E_j·v − bound_j)²,
+
+    ``w = PENALTY_WEIGHT``: the rows ``E_j v ≤ bound_j`` (which ``u`` keeps) are limits the
+    command must not cross to become feasible, such as the approach bounds of the avoidance
+    law; they are enforced as stiff penalties, since braking may itself need a slack cable.
+    Each pass solves a bounded least-squares problem in ``T``
+    (:func:`cablerobot.core.linalg.lower_bounded_lsq`) with the penalties of the rows the
+    previous pass crossed, until that set repeats. Where ``T_u`` already keeps the floor, ``u``
+    is returned unchanged.
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+    u : ndarray, shape (6,)
+        Wanted pose acceleration [m/s², rad/s²].
+    model_hat : tuple
+        The controller's model.
+    floor : float
+        Smallest commanded tension [N].
+    W : ndarray, shape (6, 6)
+        Symmetric positive-definite metric of the acceleration error.
+    E : ndarray, shape (k, 6)
+    bound : ndarray, shape (k,)
+        Limits ``E_j v ≤ bound_j`` on the command; only the first ``n_bound`` rows are used.
 
     Returns
     -------
-    u_out : ndarray, shape (6,)
-        ``u_base + λ (u − u_base)``.
-    T, tau : ndarray, shape (6,)
-        Commanded tensions [N] and motor torques [N·m] of ``u_out`` (Eq. (6)).
-    lam : float
-        The share kept, in [0, 1].
+    v : ndarray, shape (6,)
+        The command.
+    T, tau : ndarray, shape (n,)
+        Its tensions [N] and motor torques [N·m] (Eq. (6)).
+    changed : bool
+        True if ``u`` had to give way.
     ok : bool
-        False if ``S_J`` is singular.
+        False if ``S_J`` or ``D̂`` is singular.
     """
     _, S, bias = cable_state(X, Xd, model_hat[0], model_hat[1])
-    return tension_feasible_blend_given(X, Xd, u_base, u, model_hat, floor, S, bias)
+    return tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bound, S, bias)
 
 
 @njit(cache=True)
-def tension_feasible_blend_given(X, Xd, u_base, u, model_hat, floor, S, bias):
-    """:func:`tension_feasible_blend` with ``S_J`` and ``Ṡ_J Ẋ`` already computed."""
-    T_u, tau_u, ok1 = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
-    if T_u.min() >= floor:
-        return u, T_u, tau_u, 1.0, ok1
-    T_b, tau_b, ok2 = feedback_linearization_given(X, Xd, u_base, model_hat, S, bias)
-    lam = 1.0
-    for i in range(T_u.shape[0]):
-        if T_u[i] < floor and T_b[i] >= floor:
-            lam = min(lam, (T_b[i] - floor) / (T_b[i] - T_u[i]))
-    lam = max(lam, 0.0)
-    return (
-        u_base + lam * (u - u_base),
-        T_b + lam * (T_u - T_b),
-        tau_b + lam * (tau_u - tau_b),
-        lam,
-        ok1 and ok2,
-    )
+def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bound, S, bias):
+    """:func:`tension_feasible_command` with ``S_J`` and ``Ṡ_J Ẋ`` already computed."""
+    T_u, tau_u, ok = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
+    if not ok or T_u.min() >= floor:
+        return u, T_u, tau_u, False, ok
+    n = T_u.shape[0]
+    N = np.empty((6, n))  # v(T) = u + N (T − T_u), N = −D̂⁻¹ S_Jᵀ
+    for i in range(n):
+        col, okm = solve_mass_matrix(X, model_hat[2], model_hat[3], -S[i, :].copy())
+        if not okm:
+            return u, T_u, tau_u, False, False
+        N[:, i] = col
+    H0 = np.zeros((n, n))
+    for a in range(n):
+        for b in range(n):
+            for k in range(6):
+                for q in range(6):
+                    H0[a, b] += N[k, a] * W[k, q] * N[q, b]
+    G = np.zeros((n_bound, n))  # row j: how the tensions move E_j v
+    for j in range(n_bound):
+        for a in range(n):
+            for k in range(6):
+                G[j, a] += E[j, k] * N[k, a]
+    lb = floor - T_u  # in d = T − T_u
+    # semismooth Newton on the one-sided penalties: each pass penalises exactly the limits the
+    # previous pass crossed, until that set repeats (a convex piecewise-quadratic problem)
+    crossed = np.zeros(n_bound, np.bool_)
+    d = np.zeros(n)
+    for _ in range(2 * n_bound + 2):
+        H = H0.copy()
+        f = np.zeros(n)
+        for j in range(n_bound):
+            if crossed[j]:
+                s_j = bound[j]
+                for k in range(6):
+                    s_j -= E[j, k] * u[k]
+                for a in range(n):
+                    f[a] += PENALTY_WEIGHT * s_j * G[j, a]
+                    for b in range(n):
+                        H[a, b] += PENALTY_WEIGHT * G[j, a] * G[j, b]
+        d0, okh = solve(H, f)
+        if not okh:
+            return u, T_u, tau_u, False, False
+        d, _ = lower_bounded_lsq(H, d0, lb)  # feasible even where not converged
+        v = u + matvec(N, d)
+        changed_set = False
+        for j in range(n_bound):
+            Ev = 0.0
+            for k in range(6):
+                Ev += E[j, k] * v[k]
+            now = Ev > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
+            if now != crossed[j]:
+                crossed[j] = now
+                changed_set = True
+        if not changed_set:
+            break
+    v = u + matvec(N, d)
+    T2, tau2, ok2 = feedback_linearization_given(X, Xd, v, model_hat, S, bias)
+    return v, T2, tau2, True, ok2

@@ -26,7 +26,7 @@ from .avoidance import (
     geometry_buffers,
     scene_geometry_into,
 )
-from .control import feedback_linearization_given, tension_feasible_blend_given
+from .control import feedback_linearization_given, tension_feasible_command_given
 from .dynamics import forward_dynamics_given
 from .kinematics import cable_state
 from .linalg import matvec
@@ -197,11 +197,21 @@ def run_closed_loop(
         if k % ctrl_every == 0:
             avoidance_input_into(X, Xd, X0, X_goal, K, model_hat[0], obstacles, avoid, geometry,
                                  work)  # fmt: skip
-            u, u_main = work[0], work[1]
-            if avoid[9] == LAW_GUARDED and n_obs > 0:
-                # the avoidance contribution never asks a cable to push (below the floor)
-                u, Tc, tau, _, okc = tension_feasible_blend_given(
-                    X, Xd, u_main, u, model_hat, avoid[12], S, bias
+            u = work[0]
+            if avoid[9] == LAW_GUARDED and work[9][0] > 0.0:
+                # near an obstacle the guarded law never asks a cable to push (below the floor)
+                u, Tc, tau, _, okc = tension_feasible_command_given(
+                    X,
+                    Xd,
+                    u,
+                    model_hat,
+                    avoid[12],
+                    work[6],
+                    work[7],
+                    work[8],
+                    int(work[9][1]),
+                    S,
+                    bias,
                 )
             else:
                 Tc, tau, okc = feedback_linearization_given(X, Xd, u, model_hat, S, bias)

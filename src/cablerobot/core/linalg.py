@@ -98,3 +98,92 @@ def cross(a, b):
     c[1] = a[2] * b[0] - a[0] * b[2]
     c[2] = a[0] * b[1] - a[1] * b[0]
     return c
+
+
+@njit(cache=True)
+def lower_bounded_lsq(H, x0, lb):
+    """Minimise ``(x − x₀)ᵀ H (x − x₀)`` subject to ``x ≥ lb``, by a primal active-set method.
+
+    ``H`` must be symmetric positive definite. The method starts from the feasible point
+    ``max(x₀, lb)``, solves the unconstrained problem over the free variables, steps as far as
+    the bounds allow (fixing the blocking variable) and frees the fixed variable whose
+    multiplier ``(H (x − x₀))_i`` is most negative, until the KKT conditions hold. For ``n``
+    variables it ends in finitely many steps (at most ``4n`` here, then it returns its
+    current feasible point with ``ok = False``).
+
+    Parameters
+    ----------
+    H : ndarray, shape (n, n)
+    x0 : ndarray, shape (n,)
+        Unconstrained minimiser.
+    lb : ndarray, shape (n,)
+        Lower bounds.
+
+    Returns
+    -------
+    x : ndarray, shape (n,)
+        The constrained minimiser (always feasible).
+    ok : bool
+        False if a reduced system was singular or the iteration limit was reached.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, ok = lower_bounded_lsq(np.eye(2), np.array([-1.0, 2.0]), np.zeros(2))
+    >>> x.tolist(), ok
+    ([0.0, 2.0], True)
+    """
+    n = x0.shape[0]
+    x = np.empty(n)
+    fixed = np.zeros(n, np.bool_)
+    for i in range(n):
+        if x0[i] < lb[i]:
+            x[i] = lb[i]
+            fixed[i] = True
+        else:
+            x[i] = x0[i]
+    for _ in range(4 * n):
+        g = matvec(H, x - x0)
+        free = np.flatnonzero(~fixed)
+        nf = free.shape[0]
+        p = np.zeros(n)
+        if nf > 0:
+            Hf = np.empty((nf, nf))
+            gf = np.empty(nf)
+            for a in range(nf):
+                gf[a] = -g[free[a]]
+                for b in range(nf):
+                    Hf[a, b] = H[free[a], free[b]]
+            pf, ok = solve(Hf, gf)
+            if not ok:
+                return x, False
+            for a in range(nf):
+                p[free[a]] = pf[a]
+        step = 0.0
+        for i in range(n):
+            step = max(step, abs(p[i]))
+        if step <= 1e-12 * (1.0 + np.abs(x).max()):
+            worst = -1
+            mu = -1e-12 * (1.0 + np.abs(g).max())
+            for i in range(n):
+                if fixed[i] and g[i] < mu:
+                    mu = g[i]
+                    worst = i
+            if worst < 0:
+                return x, True
+            fixed[worst] = False
+            continue
+        alpha = 1.0
+        block = -1
+        for i in range(n):
+            if not fixed[i] and p[i] < 0.0:
+                a = (lb[i] - x[i]) / p[i]
+                if a < alpha:
+                    alpha = a
+                    block = i
+        for i in range(n):
+            x[i] += alpha * p[i]
+        if block >= 0:
+            x[block] = lb[block]
+            fixed[block] = True
+    return x, False
