@@ -26,5 +26,6 @@ def test_guarded_law_success_rate(campaign):
     assert s["runs"] == 200
     assert s["success_rate"] >= 0.95
     assert s["static_successes"] >= 98
-    # a run that fails must not fail by running away (the law's fall limit, rotation weight)
+    # every run completes: none runs away to a singular pose (seed 7 has two that do: README)
+    assert s["statuses"] == {"ok": 200}
     assert s["collisions"] <= 3

@@ -10,6 +10,7 @@ The controller's model knows the load exactly, so the final error measures the a
 not the steady-state sag that a payload mismatch leaves (Section 3.1).
 """
 
+from collections import Counter
 from dataclasses import dataclass
 from functools import cache
 
@@ -179,6 +180,7 @@ def summarize_campaign(results):
         "collisions": sum(r["collided"] for r in results),
         "final_error_over_1cm": sum(r["final_error"] >= 0.01 for r in results),
         "slack_runs": sum(r["slack"] for r in results),
+        "statuses": dict(Counter(r["status"] for r in results)),
         "static": sum(not r["moving"] for r in results),
         "static_successes": sum(r["success"] and not r["moving"] for r in results),
         "moving_successes": sum(r["success"] and r["moving"] for r in results),

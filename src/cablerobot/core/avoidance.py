@@ -115,12 +115,13 @@ def _cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(cache=True, inline="always")
-def _unit_or(v, n, default):
-    """``v / n`` (``n`` its norm), or ``default`` where ``n`` is zero."""
-    if n == 0.0:
-        return default
-    return (v[0] / n, v[1] / n, v[2] / n)
+@njit(cache=True)
+def _unit(v):
+    """``v / ‖v‖`` for ``v ≠ 0``, scaled first so that tiny vectors do not lose precision."""
+    s = max(abs(v[0]), abs(v[1]), abs(v[2]))
+    w = (v[0] / s, v[1] / s, v[2] / s)
+    n = _norm(w)
+    return (w[0] / n, w[1] / n, w[2] / n)
 
 
 @njit(cache=True)
@@ -180,7 +181,7 @@ def _tangent(V1, V2, V1_fallback):
         n3 = _norm(V3)
         na = _norm(a)
         if na > 0.0 and n3 > DEGENERATE_SIN * na * n2:
-            return (V3[0] / n3, V3[1] / n3, V3[2] / n3), case
+            return _unit(V3), case
     return (1.0, 0.0, 0.0), 4  # unreachable: x̂ and ẑ cannot both be parallel to V2
 
 
@@ -410,7 +411,7 @@ def _perp_unit(a, e2, tol):
     npp = _norm(perp)
     na = _norm(a)
     if na > 0.0 and npp > tol * na:
-        return (perp[0] / npp, perp[1] / npp, perp[2] / npp), True
+        return _unit(perp), True
     return perp, False
 
 
