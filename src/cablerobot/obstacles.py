@@ -121,12 +121,15 @@ class AvoidanceSettings:
         points kept ``margin`` outside the obstacle, and no cable term where the end-effector is
         the nearer part (see :mod:`cablerobot.core.avoidance`).
     margin : float
-        Clearance at which the guarded law holds its temporary set points [m].
+        Clearance at which the guarded law holds its temporary set points, and its standoff
+        from every obstacle for the end-effector sphere and the cables [m].
     brake_limit : float
-        Largest braking acceleration the guarded law commands [m/s²].
+        Largest braking (and standoff-wall) acceleration the guarded law commands [m/s²]; the
+        wall inside the standoff has stiffness ``brake_limit / margin``.
     tension_floor : float
-        The guarded law scales its avoidance contribution back so that no commanded tension
-        falls below this [N] (where the main signal alone keeps it there).
+        Near an obstacle the guarded law never commands a tension below this [N]: a command
+        that would is replaced by the nearest one that does not and still keeps every approach
+        bound (:func:`cablerobot.core.control.tension_feasible_command`).
     """
 
     safety_radius: float
