@@ -468,18 +468,12 @@ def slide_direction(V2, to_anchors, to_goal, V1, V1_fallback):
 
 @njit(cache=True)
 def _keep_outside(center, point, radius):
+    """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
     d = _sub(point, center)
     nd = _norm(d)
     if nd >= radius or nd == 0.0:
         return point  # nd = 0: no direction to push along; the caller's tangent already moved it
     return _axpy(radius / nd, d, center)
-
-
-@njit(cache=True)
-def keep_outside(center, point, radius):
-    """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
-    q = _keep_outside(_v(center), _v(point), radius)
-    return np.array([q[0], q[1], q[2]])
 
 
 @njit(cache=True)
@@ -597,8 +591,12 @@ def avoidance_workspace(m, n):
     status)``.
     """
     k = m * (n + 1) + 1
+    # the metric in which a tension-infeasible command gives way (a constant of the law)
+    metric = np.eye(6)
+    for i in range(3, 6):
+        metric[i, i] = ROTATION_LEVER * ROTATION_LEVER
     return (np.zeros(6), np.zeros(6), np.zeros(m), np.zeros((m, n)), np.full((m, 3), np.nan),
-            np.empty((k, 15)), np.eye(6), np.zeros((k, 6)), np.zeros(k), np.zeros(2))  # fmt: skip
+            np.empty((k, 15)), metric, np.zeros((k, 6)), np.zeros(k), np.zeros(2))  # fmt: skip
 
 
 @njit(cache=True)
@@ -660,11 +658,11 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     The threat buffer holds one row per threat whose approach is bounded once every signal is
     summed: ``ê`` (0:3), ``v_c`` (3), ``λ`` (4), ``k_e`` (5), gap (6), ``r`` (7:10), ``w``
     (10:13), ``ρ`` (13), depth inside the standoff (14). For
-    :func:`cablerobot.core.control.tension_feasible_command` it leaves the metric in ``metric``
-    and the approach bounds ``limits[q]·u ≤ bounds[q]`` of the ``status[1]`` threats;
+    :func:`cablerobot.core.control.tension_feasible_command` (with the workspace's constant
+    ``metric``) it leaves the approach bounds ``limits[q]·u ≤ bounds[q]``, ``q < status[1]``;
     ``status[0]`` is 1.0 when some obstacle is within a safety sphere.
     """
-    u, u_main, ee_active, cable_active, setpoints, thr, metric, limits, bounds, status = work
+    u, u_main, ee_active, cable_active, setpoints, thr, _metric, limits, bounds, status = work
     ee_on, cables_on, RR, c_alpha, c_alpha_c, t_min, d_floor = (
         avoid[0], avoid[1], avoid[2], avoid[3], avoid[4], avoid[5], avoid[6]
     )  # fmt: skip
@@ -682,10 +680,6 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     setpoints[:] = np.nan
     status[0] = 0.0
     status[1] = 0.0
-    metric[:, :] = 0.0
-    for k in range(3):
-        metric[k, k] = 1.0
-        metric[3 + k, 3 + k] = ROTATION_LEVER * ROTATION_LEVER
     if not (ee_on or cables_on) or m == 0:
         return
     centers, velocities, tips, tpar, dists = geometry
