@@ -120,15 +120,15 @@ def test_lower_bounded_lsq_matches_scipy(seed):
     np.testing.assert_allclose(x, ref, atol=1e-7)
 
 
-def _qp_reference(X, Xd, u, model, floor, W, E, b):
+def _qp_reference(X, Xd, u, model, floor, W, E, b, weight=0.0):
+    """SLSQP on ``(v − u)ᵀ W (v − u) + weight Σ max(0, E v − b)²`` with ``T(v) ≥ floor``."""
     from scipy.optimize import minimize
 
     T = lambda v: feedback_linearization(X, Xd, v, model)[0]  # noqa: E731
+    cost = lambda v: (v - u) @ W @ (v - u) + weight * np.sum(np.maximum(E @ v - b, 0) ** 2)  # noqa: E731
     cons = [{"type": "ineq", "fun": lambda v: T(v) - floor}]
-    if len(b):
-        cons.append({"type": "ineq", "fun": lambda v: b - E @ v})
-    res = minimize(lambda v: (v - u) @ W @ (v - u), np.zeros(6), constraints=cons,
-                   method="SLSQP", options={"ftol": 1e-10, "maxiter": 500})  # fmt: skip
+    res = minimize(cost, np.zeros(6), constraints=cons, method="SLSQP",
+                   options={"ftol": 1e-10, "maxiter": 500})  # fmt: skip
     assert res.success
     return res.x
 
@@ -156,8 +156,10 @@ def test_tension_feasible_command_keeps_the_floor_and_is_the_nearest():
 
 
 def test_tension_feasible_command_keeps_the_approach_limits():
-    # the limit forbids giving way along +x (towards an obstacle); the answer matches the
-    # constrained optimum up to the penalty's softness
+    # the limit forbids giving way along +x (towards an obstacle): it is a penalty, so the
+    # answer is the minimiser of the penalised problem, which gives way less than without it
+    from cablerobot.core.control import PENALTY_WEIGHT
+
     robot = cr.load_robot("icasbot")
     model = robot.model(1.0)
     X, Xd = np.array([0.05, 0.0, 0.3, 0, 0, 0]), np.zeros(6)
@@ -169,9 +171,9 @@ def test_tension_feasible_command_keeps_the_approach_limits():
     assert free[0] > -3.0 + 0.05  # unlimited, the nearest command gives way along +x
     v, T, _, _, ok = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, 1)
     assert ok and T.min() >= 1.0 - 1e-9
-    # a stiff penalty (PENALTY_WEIGHT = 1e4), not a hard constraint: 0.1 % of the violation left
-    assert v[0] + 3.0 <= 1e-3 * (free[0] + 3.0)
-    np.testing.assert_allclose(v, _qp_reference(X, Xd, u, model, 1.0, W, E, b), atol=5e-3)
+    assert v[0] < free[0] - 0.1
+    ref = _qp_reference(X, Xd, u, model, 1.0, W, E, b, PENALTY_WEIGHT)
+    np.testing.assert_allclose(v, ref, atol=1e-4)
 
 
 def test_guard_wall_pushes_a_threat_back_out_of_the_standoff():

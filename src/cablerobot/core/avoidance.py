@@ -49,10 +49,10 @@ Two laws share Eq. (8)–(17):
        miss gets the lateral acceleration that widens it (:func:`dodge_threat`), so a moving
        obstacle is dodged across its path rather than fled from;
     6. a command that would need a tension below the floor is replaced by the nearest one that
-       does not and that still keeps every threat's approach bound (as a stiff penalty:
-       :func:`cablerobot.core.control.tension_feasible_command`): a suspended robot brakes an
-       upward approach only as fast as gravity allows, so the command gives way in the other
-       directions and in orientation, not towards the obstacle.
+       does not and that still keeps every threat's approach bound (as a penalty ten times
+       the command's weight: :func:`cablerobot.core.control.tension_feasible_command`): a
+       suspended robot brakes an upward approach only as fast as gravity allows, so the
+       command gives way in the other directions and in orientation, not towards the obstacle.
 """
 
 import numpy as np

@@ -15,7 +15,9 @@ from .linalg import lower_bounded_lsq, matvec, solve
 from .motors import drum_speeds, motor_torques
 
 #: weight of a crossed limit in :func:`tension_feasible_command`, against 1 for the command
-PENALTY_WEIGHT = 1.0e4
+#: (10 to 100 give the same campaign rate; 1e4, a near-hard limit, lets the give-way run the
+#: robot out of its workspace more often)
+PENALTY_WEIGHT = 10.0
 
 
 @njit(cache=True)
@@ -122,7 +124,9 @@ def tension_feasible_command(X, Xd, u, model_hat, floor, W, E, bound, n_bound):
 
     ``w = PENALTY_WEIGHT``: the rows ``E_j v ≤ bound_j`` (which ``u`` keeps) are limits the
     command must not cross to become feasible, such as the approach bounds of the avoidance
-    law; they are enforced as stiff penalties, since braking may itself need a slack cable.
+    law. They are penalties of weight ``w`` against 1 for the command, not constraints:
+    braking may itself need a slack cable, and a limit too costly to keep exactly is partly
+    given up.
     Each pass solves a bounded least-squares problem in ``T``
     (:func:`cablerobot.core.linalg.lower_bounded_lsq`) with the penalties of the rows the
     previous pass crossed, until that set repeats. Where ``T_u`` already keeps the floor, ``u``
