@@ -177,6 +177,7 @@ def run_closed_loop(
     # buffers reused at every sample: the loop allocates nothing for the obstacles
     work = avoidance_workspace(n_obs, n)
     ee_act, cab_act, setp = work[2], work[3], work[4]
+    metric, limits, bounds, near = work[6], work[7], work[8], work[9]
     geometry = geometry_buffers(n_obs, n)
     ce = np.empty(n_obs)
     cc = np.empty((n_obs, n))
@@ -198,20 +199,10 @@ def run_closed_loop(
             avoidance_input_into(X, Xd, X0, X_goal, K, model_hat[0], obstacles, avoid, geometry,
                                  work)  # fmt: skip
             u = work[0]
-            if avoid[9] == LAW_GUARDED and work[9][0] > 0.0:
+            if avoid[9] == LAW_GUARDED and near[0] > 0.0:
                 # near an obstacle the guarded law never asks a cable to push (below the floor)
                 u, Tc, tau, _, okc = tension_feasible_command_given(
-                    X,
-                    Xd,
-                    u,
-                    model_hat,
-                    avoid[12],
-                    work[6],
-                    work[7],
-                    work[8],
-                    int(work[9][1]),
-                    S,
-                    bias,
+                    X, Xd, u, model_hat, avoid[12], metric, limits, bounds, int(near[1]), S, bias
                 )
             else:
                 Tc, tau, okc = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
