@@ -189,6 +189,43 @@ def test_guard_wall_pushes_a_threat_back_out_of_the_standoff():
     assert u[0] == pytest.approx(-10.0)
 
 
+def test_guard_braking_curve():
+    e = np.array([1.0, 0.0, 0.0])
+    a_b = av.BRAKE_SHARE * 10.0
+    # far and slowly closing: the approach may go on, up to the speed the braking curve allows
+    u = np.array([0.5, 0.0, 0.0, 0, 0, 0])
+    av.guard_threat(u, 0.01, e, 1.0, 1.0, 0.1, 10.0)
+    assert u[0] == pytest.approx(0.5)
+    u = np.array([50.0, 0.0, 0.0, 0, 0, 0])
+    av.guard_threat(u, 0.01, e, 1.0, 1.0, 0.1, 10.0)
+    assert u[0] == pytest.approx(av.SPEED_GAIN * (np.sqrt(2 * a_b * 0.1) - 0.01))
+    # closing faster than the curve: the deceleration that stops it at the standoff
+    u = np.array([0.5, 0.0, 0.0, 0, 0, 0])
+    v = 1.2 * np.sqrt(2 * a_b * 0.1)
+    av.guard_threat(u, v, e, 1.0, 1.0, 0.1, 10.0)
+    assert u[0] == pytest.approx(-(v**2) / 0.2)
+    # the lever: a cable point at t = 0.5 moves half as fast as the end-effector
+    u = np.array([0.5, 0.0, 0.0, 0, 0, 0])
+    av.guard_threat(u, v, e, 0.5, 1.0, 0.1, 10.0)
+    assert u[0] == pytest.approx(-(v**2) / 0.2 / 0.5)
+
+
+def test_dodge_fades_out_as_the_closest_approach_arrives():
+    def dodge(tau):
+        w = np.array([0.0, -1.0, 0.0])  # relative velocity of the threat point
+        r = np.array([0.02, tau, 0.0])  # so that the closest approach is τ* = tau away
+        u = np.zeros(6)
+        av.dodge_threat(u, r, w, 1.0, 0.1, 1.0, 10.0, np.array([0.0, 0.0, -1.0]))
+        return u[:3]
+
+    taus = np.linspace(0.001, 0.5, 200)
+    a = np.array([dodge(t) for t in taus])
+    assert np.all(a[:, 1:] == 0) and np.all(a[:, 0] > 0)  # along the miss vector, widening it
+    assert np.max(np.abs(np.diff(a[:, 0]))) < 0.5  # no jump anywhere, in particular near τ* = 0
+    assert dodge(1e-6)[0] < 1e-3
+    assert dodge(0.3)[0] == pytest.approx(2 * (0.1 - 0.02) / 0.3**2)
+
+
 def test_reused_workspace_gives_the_fresh_answer():
     # the control loop reuses one workspace: nothing from an earlier sample may leak into the next
     sc = cr.load_scenario("sec32-ee-o1")

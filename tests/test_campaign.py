@@ -21,12 +21,12 @@ def test_draws_are_reproducible_and_mixed(campaign):
 
 def test_guarded_law_success_rate(campaign):
     _, s = campaign
-    # The target: 95 %. Measured 198 / 200 with seed 20261213 (README; 193 / 200 with
-    # seed 7), so a regression of more than eight runs fails here.
+    # The target: 95 %. Measured 199 / 200 with seed 20261213 (README; also 199 / 200
+    # with seeds 7 and 42), so a regression of more than nine runs fails here.
     assert s["runs"] == 200
     assert s["success_rate"] >= 0.95
     assert s["static_successes"] >= 98
-    # every run completes: none runs away to a singular pose (seed 7 has one that does: README)
+    # every run completes: none runs away to a singular pose (seed 42 has one that does: README)
     assert s["statuses"] == {"ok": 200}
     assert s["collisions"] <= 3
     assert s["slack_runs"] <= 2  # measured 0: near an obstacle no command asks a cable to push

@@ -43,11 +43,12 @@ Two laws share Eq. (8)–(17):
        centre;
     4. a cable is only guarded (no set-point push: an anchored cable cannot go round an
        obstacle), and only where it, not the end-effector sphere, is the nearer part;
-    5. once every signal is summed, each threat's approach is faded by its ``k_e`` and braked to
-       stop at the standoff while closing, and pushed back out by a stiff, critically damped
-       wall (stiffness ``a_max / margin``) inside it (:func:`guard_threat`); a predicted near
-       miss gets the lateral acceleration that widens it (:func:`dodge_threat`), so a moving
-       obstacle is dodged across its path rather than fled from;
+    5. once every signal is summed, each threat's approach is faded by its ``k_e``, held to a
+       braking curve that stops it at the standoff while closing, and pushed back out by a
+       stiff, critically damped wall (stiffness ``a_max / margin``) inside it
+       (:func:`guard_threat`); a predicted near miss gets the lateral acceleration that widens
+       it (:func:`dodge_threat`), so a moving obstacle is dodged across its path rather than
+       fled from;
     6. a command that would need a tension below the floor is replaced by the nearest one that
        does not and that still keeps every threat's approach bound (as a penalty ten times
        the command's weight: :func:`cablerobot.core.control.tension_feasible_command`): a
@@ -69,6 +70,12 @@ LAW_GUARDED = 1
 CLOSING_SPEED = 0.01
 #: how far ahead the guarded law predicts a near miss [s]
 DODGE_HORIZON = 1.0
+#: below this time to the closest approach the dodge fades out linearly [s]
+DODGE_TAU_MIN = 0.1
+#: share of a_max a closing threat is allowed to need for braking to the standoff
+BRAKE_SHARE = 0.1
+#: rate at which a closing threat's speed is held to the braking curve [1/s]
+SPEED_GAIN = 10.0
 #: most acceleration away from the anchors that giving way to the tension floor may add [m/s²]
 FALL_LIMIT = 2.0
 #: rotational accelerations weigh as the translation they give at this radius [m]
@@ -483,12 +490,15 @@ def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0
     With ``a = u·ê`` the commanded acceleration towards the obstacle: while the threat is not
     closing in, an approach ``a > 0`` is weighted by ``k_e`` (Eq. (17)'s main-signal gain,
     applied to the approach only, so the tangential part still carries the end-effector on
-    towards the goal); while it closes in at ``v_c``, ``a`` is held at or below
-    ``−v_c² / (2 gap)``, the deceleration that stops it at the standoff (up to ``a_max``).
-    Inside the standoff (``depth > 0``) ``a`` is held at or below ``−(k_w depth + 2√k_w v_c)``,
+    towards the goal); while it closes in at ``v_c``, its speed is held to the braking curve
+    ``v_b = √(2 a_b gap)``, ``a_b = BRAKE_SHARE · a_max · lam`` the braking the threat point
+    is allotted: below the curve ``a`` may not exceed ``SPEED_GAIN (v_b − v_c) / lam``, at or
+    above it ``a`` is held at or below ``−v_c² / (2 gap lam)``, the deceleration that stops it
+    at the standoff (up to ``a_max``). Inside the standoff (``depth > 0``) ``a`` is held at or
+    below ``−(k_w depth + 2√k_w v_c) / lam``,
     a critically damped wall of stiffness ``k_w`` that pushes the threat back out against
-    whatever carried it in (model error, a moving obstacle). All act through the lever factor
-    ``lam``: the threat point moves ``lam`` times the end-effector's translation.
+    whatever carried it in (model error, a moving obstacle). The lever factor ``lam`` enters
+    because the threat point moves ``lam`` times the end-effector's translation.
 
     Parameters
     ----------
@@ -519,7 +529,11 @@ def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0
     a_in = u[0] * e_hat[0] + u[1] * e_hat[1] + u[2] * e_hat[2]
     target = k_e * a_in if a_in > 0.0 else a_in
     if v_close > 0.0:
-        target = min(target, -min(v_close * v_close / (2.0 * gap) / lam, a_max))
+        v_allowed = np.sqrt(2.0 * BRAKE_SHARE * a_max * lam * gap)
+        if v_close >= v_allowed:
+            target = min(target, -min(v_close * v_close / (2.0 * gap) / lam, a_max))
+        else:
+            target = min(target, SPEED_GAIN * (v_allowed - v_close) / lam)
     if depth > 0.0:
         push = (stiffness * depth + 2.0 * np.sqrt(stiffness) * v_close) / lam
         target = min(target, -min(push, a_max))
@@ -536,7 +550,9 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
     constant-velocity closest approach is at ``τ* = −r·w/‖w‖²`` with miss vector
     ``m = r + τ* w``. If ``0 < τ* < horizon`` and ``‖m‖ < rho``, the lateral acceleration
     ``2 (rho − ‖m‖)/τ*²`` along ``m̂`` (perpendicular to ``w``) opens the miss to ``rho`` by then;
-    it acts through the lever factor ``lam`` and is capped at ``a_max``; relative speeds below
+    it acts through the lever factor ``lam``, is capped at ``a_max``, and fades out linearly for
+    ``τ* < DODGE_TAU_MIN`` (with ``τ*`` floored there), so that it has no jump as the closest
+    approach arrives; relative speeds below
     ``CLOSING_SPEED`` are left to :func:`guard_threat` (a prediction would only chatter). A
     head-on approach (``m ≈ 0``) dodges along ``prefer``'s component
     perpendicular to ``w``.
@@ -563,7 +579,10 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
         if nd < 1e-9:
             return
         dirn = (side[0] / nd, side[1] / nd, side[2] / nd)
-    a = min(2.0 * (rho - nm) / (tau * tau) / lam, a_max)
+    # continuous as the closest approach arrives (τ* → 0), where dodging no longer widens the
+    # miss and the approach bound takes over: a switch there would be a one-sample torque spike
+    t_eff = max(tau, DODGE_TAU_MIN)
+    a = min(2.0 * (rho - nm) / (t_eff * t_eff) * min(tau / DODGE_TAU_MIN, 1.0) / lam, a_max)
     for k in range(3):
         u[k] += a * dirn[k]
 
