@@ -573,17 +573,15 @@ DEVIATIONS = [
     ),
     (
         "Eq. (8)–(17), avoidance law",
-        "the 'guarded' law: the paper's temporary set point, second "
-        "LQR, lever rule and Eq. (17) gains, with an anchors-side / goal-side tangent, gating "
-        "while the "
-        "way is blocked or the obstacle closes in, set points at most RR away and outside a "
-        "standoff "
+        "the 'guarded' law: the paper's temporary set point, second LQR, lever rule and "
+        "Eq. (17) gains, with an anchors-side / goal-side tangent, gating while the way is "
+        "blocked or the obstacle closes in, set points at most RR away and outside a standoff "
         "sphere (r_o + r_ee + 3 cm), Eq. (17) measured from that standoff, cables guarded rather "
-        "than "
-        "pushed, a per-threat approach bound with braking and a predicted-miss dodge, and a "
-        "tension "
-        "floor. The paper's literal law ('paper') is kept: on the 200-case campaign it succeeds in "
-        "23 % of cases against 92.5 % for the guarded law.",
+        "than pushed, a per-threat approach bound (a braking curve while closing, a stiff wall "
+        "inside the standoff, a predicted-miss dodge), and a tension floor: a command that would "
+        "need a slack cable is replaced by the nearest feasible one that keeps the approach "
+        "bounds. The paper's literal law ('paper') is kept; the README's randomised campaign "
+        "compares the two (the literal law collides in most of its cases).",
     ),
     ("Eq. (21) O2", "the printed ×√2 is dropped (it puts O2 inside the end-effector at t = 0)."),
     (
