@@ -212,6 +212,41 @@ def _cmd_campaign(args):
     return 0
 
 
+def _cmd_validate(args):
+    import json
+
+    import numpy as np
+
+    from . import mujoco_validation as mv
+    from .scenario_file import load_scenario
+
+    sc = load_scenario(args.scenario)
+    robot = sc.robot
+    rng = np.random.default_rng(args.seed)
+    dq = dx = 0.0
+    for _ in range(args.states):
+        # random states around the start pose, random positive tensions
+        X = sc.start + np.concatenate([rng.uniform(-0.05, 0.05, 3), rng.uniform(-0.3, 0.3, 3)])
+        Xd = rng.normal(scale=0.5, size=6)
+        T = rng.uniform(1.0, 30.0, robot.n_cables)
+        dq = max(dq, float(np.abs(mv.cable_lengths(robot, X) - robot.cable_lengths(X)).max()))
+        a_mj = mv.forward_dynamics(robot, X, Xd, T, sc.payload)
+        a = robot.forward_dynamics(X, Xd, T, sc.payload)
+        dx = max(dx, float(np.abs(a_mj - a).max() / (1.0 + np.abs(a).max())))
+    out = {"random_states": args.states, "max_length_diff": dq, "max_rel_acceleration_diff": dx}
+    out.update(mv.compare(sc))
+    print(f"MuJoCo against cablerobot, {sc.name}:")
+    print(f"  cable lengths, {args.states} random poses:  max |Δq| = {dq:.2e} m")
+    print(f"  Eq. (1) accelerations, same states:      max rel. |ΔẌ| = {dx:.2e}")
+    print(
+        f"  closed loop, {out['duration']:.1f} s:  max |Δp| = {out['max_position_diff']:.2e} m, "
+        f"max |Δo| = {out['max_angle_diff']:.2e} rad, max |ΔT| = {out['max_tension_diff']:.2e} N"
+    )
+    if args.out:
+        Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
+    return 0
+
+
 def build_parser():
     """The argument parser (exposed for tests and documentation)."""
     p = argparse.ArgumentParser(
@@ -286,6 +321,19 @@ def build_parser():
     s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
     s.add_argument("--out", help="write the summary as JSON to this file")
     s.set_defaults(func=_cmd_campaign)
+
+    s = sub.add_parser(
+        "validate",
+        help="check kinematics, dynamics and a closed-loop run against MuJoCo",
+        description="Cable lengths and Eq. (1) accelerations at random states, and the "
+        "scenario's regulator (no avoidance) run on a MuJoCo plant beside cablerobot's own run. "
+        "Needs the optional 'mujoco' package (pip install 'cablerobot[validation]').",
+    )
+    s.add_argument("scenario", nargs="?", default="sec31-qz50", help="scenario name or file")
+    s.add_argument("--states", type=int, default=50, help="random states to compare (default 50)")
+    s.add_argument("--seed", type=int, default=0, help="random seed of the states")
+    s.add_argument("--out", help="write the numbers as JSON to this file")
+    s.set_defaults(func=_cmd_validate)
     return p
 
 
