@@ -201,7 +201,8 @@ def _cmd_campaign(args):
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
         f"{s['collisions']} collisions, {s['final_error_over_1cm']} final errors ≥ 1 cm, "
-        f"{s['slack_runs']} runs with a slack cable"
+        f"{s['slack_runs']} runs with a slack cable; run status: "
+        + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items()))
     )
     for f in s["failures"]:
         kind = "moving" if f["moving"] else "static"
