@@ -155,6 +155,30 @@ def test_tension_feasible_command_keeps_the_floor_and_is_the_nearest():
     assert not changed and np.array_equal(v, u_ok)
 
 
+@given(st.integers(0, 100_000))
+def test_tension_feasible_command_always_keeps_the_floor(seed):
+    # random poses, rates, wanted accelerations and limits: the command returned never needs a
+    # tension below the floor, and is the command whose tensions are returned
+    rng = np.random.default_rng(seed)
+    model = cr.load_robot("icasbot").model(1.0)
+    X = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.15, 0.6), *rng.uniform(-0.3, 0.3, 3)])
+    Xd = rng.normal(scale=0.5, size=6)
+    u = rng.normal(scale=15.0, size=6)
+    k = int(rng.integers(0, 4))
+    E = np.zeros((4, 6))
+    E[:k, :3] = rng.normal(size=(k, 3))
+    b = rng.normal(scale=3.0, size=4)
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    v, T, tau, changed, ok = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, k)
+    assert ok and np.all(np.isfinite(v))
+    assert T.min() >= 1.0 - 1e-7
+    T2, tau2, _ = feedback_linearization(X, Xd, v, model)
+    np.testing.assert_allclose(T, T2, atol=1e-9)
+    np.testing.assert_allclose(tau, tau2, atol=1e-12)
+    if not changed:
+        assert np.array_equal(v, u)
+
+
 def test_tension_feasible_command_keeps_the_approach_limits():
     # the limit forbids giving way along +x (towards an obstacle): it is a penalty, so the
     # answer is the minimiser of the penalised problem, which gives way less than without it
