@@ -223,6 +223,7 @@ def _cmd_validate(args):
 
     sc = load_scenario(args.scenario)
     robot = sc.robot
+    plant = mv.MujocoPlant(robot, sc.payload)  # one MuJoCo model serves every state
     rng = np.random.default_rng(args.seed)
     dq = dx = 0.0
     for _ in range(args.states):
@@ -230,8 +231,9 @@ def _cmd_validate(args):
         X = sc.start + np.concatenate([rng.uniform(-0.05, 0.05, 3), rng.uniform(-0.3, 0.3, 3)])
         Xd = rng.normal(scale=0.5, size=6)
         T = rng.uniform(1.0, 30.0, robot.n_cables)
-        dq = max(dq, float(np.abs(mv.cable_lengths(robot, X) - robot.cable_lengths(X)).max()))
-        a_mj = mv.forward_dynamics(robot, X, Xd, T, sc.payload)
+        plant.set_state(X, Xd)
+        dq = max(dq, float(np.abs(plant.data.ten_length - robot.cable_lengths(X)).max()))
+        a_mj = plant.acceleration(T)
         a = robot.forward_dynamics(X, Xd, T, sc.payload)
         dx = max(dx, float(np.abs(a_mj - a).max() / (1.0 + np.abs(a).max())))
     out = {"random_states": args.states, "max_length_diff": dq, "max_rel_acceleration_diff": dx}

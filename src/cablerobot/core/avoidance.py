@@ -619,13 +619,6 @@ def avoidance_workspace(m, n):
 
 
 @njit(cache=True)
-def avoidance_input(t, X, Xd, X_start, X_goal, K, anchors, attachments, obstacles, avoid):
-    """:func:`avoidance_input_from` with the scene geometry computed here."""
-    geometry = scene_geometry(X, t, anchors, attachments, obstacles)
-    return avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, geometry)
-
-
-@njit(cache=True)
 def avoidance_input_from(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, geometry):
     """Combined regulator input: main set point plus every active avoidance term (Eq. (11), (17)).
 
@@ -806,7 +799,7 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
     # beyond the command: on a suspended robot that is the one escape always feasible, and low
     # in the workspace, where the cables are steep and lateral authority small, it runs away
     na = _norm(to_anchors)
-    if na > 0.0:
+    if guarded and na > 0.0:
         for k in range(3):
             limits[n_thr, k] = -to_anchors[k] / na
         limits[n_thr, 3:6] = 0.0

@@ -190,7 +190,7 @@ def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bo
     # semismooth Newton on the one-sided penalties: each pass penalises exactly the limits the
     # previous pass crossed, until that set repeats (a convex piecewise-quadratic problem)
     crossed = np.zeros(n_bound, np.bool_)
-    d = np.zeros(n)
+    v = u
     for _ in range(2 * n_bound + 2):
         H = H0.copy()
         f = np.zeros(n)
@@ -219,6 +219,5 @@ def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bo
                 changed_set = True
         if not changed_set:
             break
-    v = u + matvec(N, d)
     T2, tau2, ok2 = feedback_linearization_given(X, Xd, v, model_hat, S, bias)
     return v, T2, tau2, True, ok2

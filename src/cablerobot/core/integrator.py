@@ -174,7 +174,7 @@ def run_closed_loop(
     Lae = np.zeros((m, n_obs))
     Lac = np.zeros((m, n_obs, n))
     Lsp = np.full((m, n_obs, 3), np.nan)
-    # buffers reused at every sample: the loop allocates nothing for the obstacles
+    # buffers reused at every sample: the avoidance law and the clearance log allocate nothing
     work = avoidance_workspace(n_obs, n)
     ee_act, cab_act, setp = work[2], work[3], work[4]
     metric, limits, bounds, near = work[6], work[7], work[8], work[9]
