@@ -30,3 +30,19 @@ def poses(z=(0.15, 0.6), xy=0.1, ang=0.3):
 def rates(scale=1.0):
     f = st.floats(-scale, scale)
     return st.tuples(f, f, f, f, f, f).map(np.array)
+
+
+@pytest.fixture(scope="session")
+def campaign_cases():
+    """The standard campaign's 200 cases (default seed), drawn once per test session."""
+    from cablerobot.campaign import draw_cases
+
+    return draw_cases(200)
+
+
+@pytest.fixture(scope="session")
+def campaign_results(campaign_cases):
+    """Per-case results of the standard campaign with the guarded law, run once per session."""
+    from cablerobot.campaign import run_campaign
+
+    return run_campaign(campaign_cases)

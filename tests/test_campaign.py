@@ -2,13 +2,12 @@
 
 import pytest
 
-from cablerobot.campaign import draw_cases, run_campaign, summarize_campaign
+from cablerobot.campaign import draw_cases, summarize_campaign
 
 
 @pytest.fixture(scope="module")
-def campaign():
-    cases = draw_cases(200)
-    return cases, summarize_campaign(run_campaign(cases))
+def campaign(campaign_cases, campaign_results):
+    return campaign_cases, summarize_campaign(campaign_results)
 
 
 def test_draws_are_reproducible_and_mixed(campaign):

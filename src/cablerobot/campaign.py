@@ -16,7 +16,7 @@ from functools import cache
 
 import numpy as np
 
-from .core.avoidance import clearances
+from .core.scene import clearances
 from .errors import CableRobotError
 from .obstacles import AvoidanceSettings, Obstacle, pack_obstacles
 from .parallel import pmap

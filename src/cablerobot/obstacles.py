@@ -4,7 +4,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .core.avoidance import LAW_GUARDED, LAW_PAPER
+from .core.avoidance import LAW_GUARDED, LAW_PAPER, AvoidSettings
+from .core.scene import Obstacles
 from .errors import ConfigError
 from .regulator import LQRSettings
 from .validation import as_array, as_float
@@ -75,12 +76,12 @@ class Obstacle:
 
 
 def pack_obstacles(obstacles):
-    """The core's obstacle tuple (see :mod:`cablerobot.core.avoidance`)."""
+    """The core's :class:`~cablerobot.core.scene.Obstacles` of a sequence of :class:`Obstacle`."""
     m = len(obstacles)
     counts = [len(o.times) for o in obstacles]
     wp_start = np.zeros(m + 1, dtype=np.int64)
     wp_start[1:] = np.cumsum(counts)
-    return (
+    return Obstacles(
         np.array([o.radius for o in obstacles], dtype=float).reshape(m),
         wp_start,
         np.concatenate([o.times for o in obstacles]) if m else np.zeros(0),
@@ -119,7 +120,7 @@ class AvoidanceSettings:
         ``"paper"``: Eq. (8)–(17) as the notes read them. ``"guarded"``: the same signals, with a
         goal-side tangent, acting only while the obstacle is ahead or closing, temporary set
         points kept ``margin`` outside the obstacle, and no cable term where the end-effector is
-        the nearer part (see :mod:`cablerobot.core.avoidance`).
+        the nearer part (see :mod:`cablerobot.core.avoidance_guarded`).
     margin : float
         Clearance at which the guarded law holds its temporary set points, and its standoff
         from every obstacle for the end-effector sphere and the cables [m].
@@ -165,27 +166,41 @@ class AvoidanceSettings:
             raise ConfigError("weights: expected LQRSettings (Q_o, R_o)")
 
     def pack(self, ee_radius, enabled=True):
-        """The core's avoidance tuple; ``enabled=False`` switches every term off."""
-        return (
-            bool(enabled and self.end_effector),
-            bool(enabled and self.cables),
-            self.safety_radius,
-            self.alpha,
-            self.alpha_cable,
-            self.t_min,
-            self.d_floor,
-            float(ee_radius),
-            self.weights.gain(),
-            LAWS[self.law],
-            self.margin,
-            self.brake_limit,
-            self.tension_floor,
+        """The core's :class:`~cablerobot.core.avoidance.AvoidSettings`.
+
+        ``enabled=False`` switches every term off.
+        """
+        return AvoidSettings(
+            ee_on=bool(enabled and self.end_effector),
+            cables_on=bool(enabled and self.cables),
+            safety_radius=self.safety_radius,
+            c_alpha=self.alpha,
+            c_alpha_cable=self.alpha_cable,
+            t_min=self.t_min,
+            d_floor=self.d_floor,
+            ee_radius=float(ee_radius),
+            K_o=self.weights.gain(),
+            law=LAWS[self.law],
+            margin=self.margin,
+            brake_limit=self.brake_limit,
+            tension_floor=self.tension_floor,
         )
 
 
 def no_avoidance(ee_radius):
-    """A core avoidance tuple with every term off (obstacles are still monitored)."""
-    return (
-        False, False, 1.0, 0.0, 0.0, 0.05, 0.01, float(ee_radius), np.zeros((6, 12)), LAW_PAPER,
-        0.0, 1.0, 0.0,
-    )  # fmt: skip
+    """Core avoidance settings with every term off (obstacles are still monitored)."""
+    return AvoidSettings(
+        ee_on=False,
+        cables_on=False,
+        safety_radius=1.0,
+        c_alpha=0.0,
+        c_alpha_cable=0.0,
+        t_min=0.05,
+        d_floor=0.01,
+        ee_radius=float(ee_radius),
+        K_o=np.zeros((6, 12)),
+        law=LAW_PAPER,
+        margin=0.0,
+        brake_limit=1.0,
+        tension_floor=0.0,
+    )

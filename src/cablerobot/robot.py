@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .core import dynamics, kinematics, motors
+from .core.model import Model
 from .errors import ConfigError, PoseError
 from .validation import as_array, as_float
 
@@ -146,7 +147,7 @@ class Robot:
         return replace(self, **changes)
 
     def model(self, payload=0.0, mass=None):
-        """The core's model tuple (see :mod:`cablerobot.core.dynamics`).
+        """The core's :class:`~cablerobot.core.model.Model` of this robot.
 
         Parameters
         ----------
@@ -157,7 +158,7 @@ class Robot:
         """
         payload = as_float(payload, "payload", nonnegative=True)
         m = self.mass if mass is None else as_float(mass, "model mass", positive=True)
-        return (
+        return Model(
             np.ascontiguousarray(self.anchors),
             np.ascontiguousarray(self.attachments),
             float(m + payload),
@@ -269,7 +270,7 @@ class Robot:
 
     def mass_matrix(self, X, payload=0.0):
         """Inertia matrix ``D(X)`` of Eq. (1), (6, 6)."""
-        return dynamics.mass_matrix(check_pose(X, "X"), self.model(payload)[2], self.inertia)
+        return dynamics.mass_matrix(check_pose(X, "X"), self.model(payload).mass, self.inertia)
 
     def coriolis(self, X, Xd):
         """Velocity-product vector ``C(X, Ẋ)`` of Eq. (1), (6,)."""
@@ -277,7 +278,7 @@ class Robot:
 
     def gravity_force(self, payload=0.0):
         """Generalised gravity term ``ĝ`` of Eq. (1), (6,) [N]."""
-        return dynamics.gravity_vector(self.model(payload)[2], self.gravity)
+        return dynamics.gravity_vector(self.model(payload).mass, self.gravity)
 
     def forward_dynamics(self, X, Xd, T, payload=0.0):
         """Pose acceleration ``Ẍ`` from cable tensions ``T``, Eq. (1).

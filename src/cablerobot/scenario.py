@@ -4,8 +4,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .core.avoidance import clearances
-from .core.integrator import PLANT_MOTOR, PLANT_TENSION
+from .core.integrator import PLANT_MOTOR, PLANT_TENSION, Loop
+from .core.scene import clearances
 from .errors import ConfigError, ControllerError, PoseError
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
 from .regulator import LQRSettings, PDSettings
@@ -154,12 +154,24 @@ class Scenario:
         """Controller period in integration steps."""
         return round(self.hold / self.dt)
 
+    def loop(self):
+        """The core's :class:`~cablerobot.core.integrator.Loop` of this scenario."""
+        return Loop(
+            n_steps=int(self.n_steps),
+            dt=float(self.dt),
+            ctrl_every=int(self.ctrl_every),
+            plant_kind=PLANTS[self.plant],
+            stop_on_slack=bool(self.stop_on_slack),
+            stop_on_collision=bool(self.stop_on_collision),
+        )
+
     def packed_obstacles(self):
-        """The core's obstacle tuple."""
+        """The core's :class:`~cablerobot.core.scene.Obstacles`."""
         return pack_obstacles(self.obstacles)
 
     def packed_avoidance(self, enabled=True):
-        """The core's avoidance tuple (all terms off without settings or when not enabled)."""
+        """The core's :class:`~cablerobot.core.avoidance.AvoidSettings` (all terms off without
+        settings or when not ``enabled``)."""
         if self.avoidance is None:
             return no_avoidance(self.robot.ee_radius)
         return self.avoidance.pack(self.robot.ee_radius, enabled)

@@ -13,7 +13,6 @@ import numpy as np
 
 from .core import integrator
 from .errors import SlackCableWarning
-from .scenario import PLANTS
 
 _STATUS = {
     integrator.STATUS_OK: ("ok", "completed"),
@@ -114,15 +113,16 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
     plant = sc.robot.model(sc.payload)
     model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
     K = sc.regulator.gain()
-    status, k_end, logs, obs_logs = integrator.run_closed_loop(
-        sc.start, np.zeros(6), sc.n_steps, sc.dt, sc.ctrl_every, plant, model_hat,
-        PLANTS[sc.plant], sc.goal, K, sc.packed_obstacles(), sc.packed_avoidance(avoidance),
-        sc.stop_on_slack, sc.stop_on_collision,
+    status, k_end, logs = integrator.run_closed_loop(
+        sc.start, np.zeros(6), plant, model_hat, sc.goal, K, sc.packed_obstacles(),
+        sc.packed_avoidance(avoidance), sc.loop(),
     )  # fmt: skip
     m = k_end + 1
-    LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (a[:m].copy() for a in logs)
+    logs = integrator.Logs(*(a[:m].copy() for a in logs))
+    LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (logs.X, logs.Xd, logs.Xdd, logs.q, logs.T, logs.T_cmd,
+                                         logs.tau, logs.omega)  # fmt: skip
     keys = ("ee_clearance", "cable_clearance", "ee_active", "cable_active", "setpoints")
-    avo = {key: a[:m].copy() for key, a in zip(keys, obs_logs, strict=True)}
+    avo = {key: getattr(logs, key) for key in keys}
     t = np.arange(m) * sc.dt
     summary = summarize(sc, t, LX, LV, LA, LT, LTc, Ltau, Lw, status)
     summary["obstacles"] = summarize_obstacles(sc, t, avo, avoidance)

@@ -1,8 +1,8 @@
 """Optimal feedback-linearization regulation, Eq. (3)–(6).
 
 The feedback-linearization law turns a wanted pose acceleration ``v`` into cable tensions
-and motor torques using the controller's own model ``m̂`` (a model tuple, see
-:mod:`cablerobot.core.dynamics`), so that with a perfect model the closed loop is ``Ẍ = v``.
+and motor torques using the controller's own model ``m̂`` (a
+:class:`~cablerobot.core.model.Model`), so that with a perfect model the closed loop is ``Ẍ = v``.
 The regulator gives ``v = Ẍ_d + u*`` with ``Ẍ_d = 0`` and ``u* = −K e_r`` (Eq. (5)).
 """
 
@@ -83,7 +83,7 @@ def feedback_linearization(X, Xd, v, model_hat):
         Measured pose and pose rate.
     v : ndarray, shape (6,)
         Wanted pose acceleration ``Ẍ_d + u*``.
-    model_hat : tuple
+    model_hat : Model
         The controller's model (its mass may differ from the plant's).
 
     Returns
@@ -97,19 +97,19 @@ def feedback_linearization(X, Xd, v, model_hat):
     ok : bool
         False if ``S_J`` is singular at ``X``.
     """
-    _, S, bias = cable_state(X, Xd, model_hat[0], model_hat[1])
+    _, S, bias = cable_state(X, Xd, model_hat.anchors, model_hat.attachments)
     return feedback_linearization_given(X, Xd, v, model_hat, S, bias)
 
 
 @njit(cache=True)
 def feedback_linearization_given(X, Xd, v, model_hat, S, bias):
     """:func:`feedback_linearization` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
-    r = model_hat[5]
+    r = model_hat.drum_radius
     w = generalized_force(X, Xd, v, model_hat)
     T, ok = solve(S.T.copy(), -w)
     betad = drum_speeds(matvec(S, Xd), r)
     betadd = drum_speeds(matvec(S, v) + bias, r)
-    return T, motor_torques(T, betadd, betad, r, model_hat[6], model_hat[7]), ok
+    return T, motor_torques(T, betadd, betad, r, model_hat.drum_inertia, model_hat.viscous), ok
 
 
 @njit(cache=True)
@@ -137,7 +137,7 @@ def tension_feasible_command(X, Xd, u, model_hat, floor, W, E, bound, n_bound):
     X, Xd : ndarray, shape (6,)
     u : ndarray, shape (6,)
         Wanted pose acceleration [m/s², rad/s²].
-    model_hat : tuple
+    model_hat : Model
         The controller's model.
     floor : float
         Smallest commanded tension [N].
@@ -158,7 +158,7 @@ def tension_feasible_command(X, Xd, u, model_hat, floor, W, E, bound, n_bound):
     ok : bool
         False if ``S_J`` or ``D̂`` is singular.
     """
-    _, S, bias = cable_state(X, Xd, model_hat[0], model_hat[1])
+    _, S, bias = cable_state(X, Xd, model_hat.anchors, model_hat.attachments)
     return tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bound, S, bias)
 
 
@@ -171,7 +171,7 @@ def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bo
     n = T_u.shape[0]
     N = np.empty((6, n))  # v(T) = u + N (T − T_u), N = −D̂⁻¹ S_Jᵀ
     for i in range(n):
-        col, okm = solve_mass_matrix(X, model_hat[2], model_hat[3], -S[i, :].copy())
+        col, okm = solve_mass_matrix(X, model_hat.mass, model_hat.inertia, -S[i, :].copy())
         if not okm:
             return u, T_u, tau_u, False, False
         N[:, i] = col

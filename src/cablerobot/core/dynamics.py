@@ -1,12 +1,9 @@
 """Rigid-body dynamics of the end-effector, Eq. (1): ``D Ẍ + C + ĝ = −S_Jᵀ T``.
 
-The model is passed as a tuple so that compiled functions take one argument for it::
-
-    model = (anchors, attachments, mass, inertia, gravity, drum_radius, drum_inertia, viscous)
-
-with shapes (n, 3), (n, 3), float, (3, 3), (3,), (n,), (n,), (n,) and SI units. ``mass``
-already includes any payload (a point mass at the end-effector's centre, so the inertia about
-the centre is unchanged). ``inertia`` is the body-frame inertia about the centre.
+The robot is passed as one :class:`~cablerobot.core.model.Model` (named fields: anchors,
+attachments, mass, inertia, gravity, drum parameters; SI units). ``mass`` already includes any
+payload (a point mass at the end-effector's centre, so the inertia about the centre is
+unchanged). ``inertia`` is the body-frame inertia about the centre.
 """
 
 import numpy as np
@@ -104,7 +101,7 @@ def forward_dynamics(X, Xd, T, model):
         Pose and pose rate.
     T : ndarray, shape (n,)
         Cable tensions [N], positive when pulling.
-    model : tuple
+    model : Model
         See the module docstring.
 
     Returns
@@ -114,14 +111,14 @@ def forward_dynamics(X, Xd, T, model):
     ok : bool
         False if ``D`` is singular (Euler-angle singularity θ = ±π/2) or a cable has zero length.
     """
-    _, S, _ = cable_state(X, Xd, model[0], model[1])
+    _, S, _ = cable_state(X, Xd, model.anchors, model.attachments)
     return forward_dynamics_given(X, Xd, T, model, S)
 
 
 @njit(cache=True)
 def forward_dynamics_given(X, Xd, T, model, S):
     """:func:`forward_dynamics` with the Jacobian ``S`` at ``X`` already computed."""
-    mass, inertia, gravity = model[2], model[3], model[4]
+    mass, inertia, gravity = model.mass, model.inertia, model.gravity
     rhs = -rmatvec(S, T) - coriolis(X, Xd, inertia) - gravity_vector(mass, gravity)
     return solve_mass_matrix(X, mass, inertia, rhs)
 
@@ -129,7 +126,7 @@ def forward_dynamics_given(X, Xd, T, model, S):
 @njit(cache=True)
 def generalized_force(X, Xd, Xdd, model):
     """Generalised force the cables must supply, ``w = D Ẍ + C + ĝ``, so that ``S_Jᵀ T = −w``."""
-    mass, inertia, gravity = model[2], model[3], model[4]
+    mass, inertia, gravity = model.mass, model.inertia, model.gravity
     w = coriolis(X, Xd, inertia) + gravity_vector(mass, gravity)
     for k in range(3):
         w[k] += mass * Xdd[k]
@@ -148,6 +145,6 @@ def inverse_dynamics_square(X, Xd, Xdd, model):
     ok : bool
         False if ``S_J`` is singular at ``X``.
     """
-    _, S, _ = cable_state(X, Xd, model[0], model[1])
+    _, S, _ = cable_state(X, Xd, model.anchors, model.attachments)
     w = generalized_force(X, Xd, Xdd, model)
     return solve(S.T.copy(), -w)

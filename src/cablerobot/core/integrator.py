@@ -15,23 +15,19 @@ hold) over ``ctrl_every`` integration steps; the plant is integrated with the cl
 fourth-order Runge–Kutta scheme at step ``dt``.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from .avoidance import (
-    LAW_GUARDED,
-    avoidance_input_into,
-    avoidance_workspace,
-    clearances_into,
-    geometry_buffers,
-    scene_geometry_into,
-)
+from .avoidance import LAW_GUARDED, avoidance_input_into, avoidance_workspace
 from .control import feedback_linearization_given, tension_feasible_command_given
 from .dynamics import forward_dynamics_given
 from .kinematics import cable_state
 from .linalg import matvec
 from .motors import drum_speeds, motor_torques
 from .plant import plant_acceleration_given
+from .scene import clearances_into, geometry_buffers, scene_geometry_into
 
 PLANT_TENSION = 0
 PLANT_MOTOR = 1
@@ -57,7 +53,7 @@ def plant_response(X, Xd, command, model, plant_kind):
     X, Xd : ndarray, shape (6,)
     command : ndarray, shape (n,)
         Tensions [N] (``PLANT_TENSION``) or motor torques [N·m] (``PLANT_MOTOR``).
-    model : tuple
+    model : Model
         The true model.
     plant_kind : int
 
@@ -68,7 +64,7 @@ def plant_response(X, Xd, command, model, plant_kind):
         Cable tensions [N].
     ok : bool
     """
-    _, S, bias = cable_state(X, Xd, model[0], model[1])
+    _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
     return plant_response_given(X, Xd, command, model, plant_kind, S, bias)
 
 
@@ -109,41 +105,67 @@ def _all_finite(x):
     return True
 
 
+class Loop(NamedTuple):
+    """How a closed-loop run is stepped (built by :class:`cablerobot.scenario.Scenario`)."""
+
+    n_steps: int  #: number of integration steps
+    dt: float  #: integration step [s]
+    ctrl_every: int  #: controller period in integration steps (1: a new command every step)
+    plant_kind: int  #: PLANT_TENSION or PLANT_MOTOR
+    stop_on_slack: bool  #: stop at the first sample with a negative plant tension
+    stop_on_collision: bool  #: stop at the first sample with a clearance ≤ 0
+
+
+class Logs(NamedTuple):
+    """Every signal of a run, one row per sample (``n_steps + 1`` rows; see ``k_end``)."""
+
+    X: np.ndarray  #: (k, 6) pose [m, rad]
+    Xd: np.ndarray  #: (k, 6) pose rate [m/s, rad/s]
+    Xdd: np.ndarray  #: (k, 6) pose acceleration [m/s², rad/s²]
+    q: np.ndarray  #: (k, n) cable lengths [m]
+    T: np.ndarray  #: (k, n) plant cable tensions [N]
+    T_cmd: np.ndarray  #: (k, n) commanded tensions [N]
+    tau: np.ndarray  #: (k, n) motor torques [N·m]
+    omega: np.ndarray  #: (k, n) drum speeds β̇ [rad/s]
+    ee_clearance: np.ndarray  #: (k, m) signed end-effector clearance to each obstacle [m]
+    cable_clearance: np.ndarray  #: (k, m, n) signed clearance of each cable [m]
+    ee_active: np.ndarray  #: (k, m) 1.0 where the end-effector term acted
+    cable_active: np.ndarray  #: (k, m, n) 1.0 where a cable term acted
+    setpoints: np.ndarray  #: (k, m, 3) temporary set points (NaN when inactive) [m]
+
+
 @njit(cache=True)
-def run_closed_loop(
-    X0, Xd0, n_steps, dt, ctrl_every, plant, model_hat, plant_kind, X_goal, K,
-    obstacles, avoid, stop_on_slack, stop_on_collision,
-):  # fmt: skip
-    """Simulate the regulated robot from ``(X0, Ẋ0)`` for ``n_steps`` steps of ``dt``.
+def log_buffers(n_rows, n, m):
+    """Uninitialised :class:`Logs` for ``n_rows`` samples, ``n`` cables, ``m`` obstacles."""
+    return Logs(np.empty((n_rows, 6)), np.empty((n_rows, 6)), np.empty((n_rows, 6)),
+                np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, n)),
+                np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, m)),
+                np.empty((n_rows, m, n)), np.zeros((n_rows, m)), np.zeros((n_rows, m, n)),
+                np.full((n_rows, m, 3), np.nan))  # fmt: skip
+
+
+@njit(cache=True)
+def run_closed_loop(X0, Xd0, plant, model_hat, X_goal, K, obstacles, avoid, loop):
+    """Simulate the regulated robot from ``(X0, Ẋ0)`` for ``loop.n_steps`` steps.
 
     Parameters
     ----------
     X0, Xd0 : ndarray, shape (6,)
         Initial pose and pose rate.
-    n_steps : int
-        Number of integration steps.
-    dt : float
-        Integration step [s].
-    ctrl_every : int
-        Controller period in integration steps (1: a new command every step).
-    plant, model_hat : tuple
-        True model and controller model (see :mod:`cablerobot.core.dynamics`). They share
+    plant, model_hat : Model
+        True model and controller model (:class:`cablerobot.core.model.Model`). They share
         the geometry (anchors, attachments); masses and drum parameters may differ. The
         Jacobian at each sample is computed once and serves the controller, the plant and the
         log.
-    plant_kind : int
-        ``PLANT_TENSION`` or ``PLANT_MOTOR``.
     X_goal : ndarray, shape (6,)
         Set point.
     K : ndarray, shape (6, 12)
         Regulator gain.
-    obstacles, avoid : tuple
-        Obstacles and avoidance settings (see :mod:`cablerobot.core.avoidance`); with no
-        obstacles or avoidance switched off the command is the plain regulator of Eq. (5).
-    stop_on_slack : bool
-        Stop at the first sample where the plant's cable tension is negative.
-    stop_on_collision : bool
-        Stop at the first sample where a clearance is ≤ 0.
+    obstacles : Obstacles
+    avoid : AvoidSettings
+        With no obstacles or avoidance switched off the command is the plain regulator of
+        Eq. (5).
+    loop : Loop
 
     Returns
     -------
@@ -151,38 +173,20 @@ def run_closed_loop(
         One of the ``STATUS_*`` codes.
     k_end : int
         Index of the last valid sample (logs hold samples ``0 … k_end``).
-    logs : tuple of ndarray
-        ``(X, Xd, Xdd, q, T, T_cmd, tau, omega)``, each with ``n_steps + 1`` rows; rows past
-        ``k_end`` are unset.
-    obstacle_logs : tuple of ndarray
-        ``(ee_clearance (·, m), cable_clearance (·, m, n), ee_active (·, m),
-        cable_active (·, m, n), setpoints (·, m, 3))`` for the same rows.
+    logs : Logs
+        Rows past ``k_end`` are unset.
     """
-    n = plant[0].shape[0]
-    m = n_steps + 1
-    LX = np.empty((m, 6))
-    LV = np.empty((m, 6))
-    LA = np.empty((m, 6))
-    Lq = np.empty((m, n))
-    LT = np.empty((m, n))
-    LTc = np.empty((m, n))
-    Ltau = np.empty((m, n))
-    Lw = np.empty((m, n))
-    n_obs = obstacles[0].shape[0]
-    Lce = np.empty((m, n_obs))
-    Lcc = np.empty((m, n_obs, n))
-    Lae = np.zeros((m, n_obs))
-    Lac = np.zeros((m, n_obs, n))
-    Lsp = np.full((m, n_obs, 3), np.nan)
+    dt, ctrl_every, plant_kind = loop.dt, loop.ctrl_every, loop.plant_kind
+    n_steps = loop.n_steps
+    n = plant.anchors.shape[0]
+    n_obs = obstacles.radius.shape[0]
+    logs = log_buffers(n_steps + 1, n, n_obs)
     # buffers reused at every sample: the avoidance law and the clearance log allocate nothing
     work = avoidance_workspace(n_obs, n)
-    ee_act, cab_act, setp = work[2], work[3], work[4]
-    metric, limits, bounds, near = work[6], work[7], work[8], work[9]
     geometry = geometry_buffers(n_obs, n)
     ce = np.empty(n_obs)
     cc = np.empty((n_obs, n))
-    r_ee = avoid[7]
-    r = plant[5]
+    r = plant.drum_radius
     X = X0.copy()
     Xd = Xd0.copy()
     tau = np.zeros(n)
@@ -190,20 +194,21 @@ def run_closed_loop(
     status = STATUS_OK
     k = 0
     while True:
-        q, S, bias = cable_state(X, Xd, plant[0], plant[1])
+        q, S, bias = cable_state(X, Xd, plant.anchors, plant.attachments)
         if n_obs > 0:
             # one geometry per sample serves the law (model) and the log (plant); they differ
             # only if the model's geometry differs, which Scenario does not allow
-            scene_geometry_into(X, k * dt, plant[0], plant[1], obstacles, geometry)
+            scene_geometry_into(X, k * dt, plant.anchors, plant.attachments, obstacles, geometry)
         if k % ctrl_every == 0:
-            avoidance_input_into(X, Xd, X0, X_goal, K, model_hat[0], obstacles, avoid, geometry,
-                                 work)  # fmt: skip
-            u = work[0]
-            if avoid[9] == LAW_GUARDED and near[0] > 0.0:
+            near, n_bound = avoidance_input_into(X, Xd, X0, X_goal, K, model_hat.anchors,
+                                                 obstacles, avoid, geometry, work)  # fmt: skip
+            u = work.u
+            if avoid.law == LAW_GUARDED and near:
                 # near an obstacle the guarded law never asks a cable to push (below the floor)
                 u, Tc, tau, _, okc = tension_feasible_command_given(
-                    X, Xd, u, model_hat, avoid[12], metric, limits, bounds, int(near[1]), S, bias
-                )
+                    X, Xd, u, model_hat, avoid.tension_floor, work.metric, work.limits,
+                    work.bounds, n_bound, S, bias,
+                )  # fmt: skip
             else:
                 Tc, tau, okc = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
             if not okc:
@@ -218,31 +223,31 @@ def run_closed_loop(
             # nothing computed at this sample is trustworthy: the logs end one row earlier
             k -= 1
             break
-        LX[k] = X
-        LV[k] = Xd
-        LA[k] = a
-        Lq[k] = q
-        LT[k] = T
-        LTc[k] = Tc
+        logs.X[k] = X
+        logs.Xd[k] = Xd
+        logs.Xdd[k] = a
+        logs.q[k] = q
+        logs.T[k] = T
+        logs.T_cmd[k] = Tc
         omega = drum_speeds(matvec(S, Xd), r)
         if plant_kind == PLANT_TENSION:
             # Eq. (2) with the drum motion that the tensions actually produce
             betadd = drum_speeds(matvec(S, a) + bias, r)
-            Ltau[k] = motor_torques(T, betadd, omega, r, plant[6], plant[7])
+            logs.tau[k] = motor_torques(T, betadd, omega, r, plant.drum_inertia, plant.viscous)
         else:
-            Ltau[k] = tau
-        Lw[k] = omega
+            logs.tau[k] = tau
+        logs.omega[k] = omega
         if n_obs > 0:
-            clearances_into(X, geometry, obstacles[0], r_ee, ce, cc)
-            Lce[k] = ce
-            Lcc[k] = cc
-        Lae[k] = ee_act
-        Lac[k] = cab_act
-        Lsp[k] = setp
-        if stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
+            clearances_into(X, geometry, obstacles.radius, avoid.ee_radius, ce, cc)
+            logs.ee_clearance[k] = ce
+            logs.cable_clearance[k] = cc
+        logs.ee_active[k] = work.ee_active
+        logs.cable_active[k] = work.cable_active
+        logs.setpoints[k] = work.setpoints
+        if loop.stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
             status = STATUS_COLLISION
             break
-        if stop_on_slack and T.min() < 0.0:
+        if loop.stop_on_slack and T.min() < 0.0:
             status = STATUS_SLACK_STOP
             break
         if k == n_steps:
@@ -258,4 +263,4 @@ def run_closed_loop(
             k -= 1
             status = STATUS_PITCH_SINGULAR
             break
-    return status, k, (LX, LV, LA, Lq, LT, LTc, Ltau, Lw), (Lce, Lcc, Lae, Lac, Lsp)
+    return status, k, logs

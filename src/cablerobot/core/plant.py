@@ -29,7 +29,7 @@ def plant_acceleration(X, Xd, tau, model):
         Pose and pose rate.
     tau : ndarray, shape (n,)
         Motor torques [N·m], positive reeling the cable in.
-    model : tuple
+    model : Model
         See :mod:`cablerobot.core.dynamics`.
 
     Returns
@@ -41,15 +41,15 @@ def plant_acceleration(X, Xd, tau, model):
     ok : bool
         False when the reflected inertia matrix is singular or a cable has zero length.
     """
-    _, S, bias = cable_state(X, Xd, model[0], model[1])
+    _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
     return plant_acceleration_given(X, Xd, tau, model, S, bias)
 
 
 @njit(cache=True)
 def plant_acceleration_given(X, Xd, tau, model, S, bias):
     """:func:`plant_acceleration` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
-    mass, inertia, gravity = model[2], model[3], model[4]
-    r, J, Cv = model[5], model[6], model[7]
+    mass, inertia, gravity = model.mass, model.inertia, model.gravity
+    r, J, Cv = model.drum_radius, model.drum_inertia, model.viscous
     n = S.shape[0]
     M = mass_matrix(X, mass, inertia)
     qd = matvec(S, Xd)

@@ -1,0 +1,379 @@
+"""The guarded avoidance law: the paper's signals made safe on a suspended robot.
+
+Changes against the paper's law (:mod:`cablerobot.core.avoidance_paper`), each for a failure
+that the paper's law shows on a suspended robot:
+
+1. the end-effector's tangent rounds the obstacle on the anchors' side (leaving it below the
+   platform, clear of the cables) without turning back from the goal (:func:`slide_direction`);
+   the paper's ``V1 × V2`` chain only where both are degenerate;
+2. that term acts only while the obstacle blocks the straight way to the goal or closes in,
+   so the end-effector does not orbit an obstacle it has passed;
+3. temporary set points lie at most ``RR`` away (``α(d) = min(c_α d, RR)``: Table II's
+   ``50 × d`` would put them metres off) and outside the obstacle's sphere grown by
+   ``r_ee + margin``, and Eq. (17) measures distance from that standoff sphere, not from the
+   centre;
+4. a cable is only guarded (no set-point push: an anchored cable cannot go round an
+   obstacle), and only where it, not the end-effector sphere, is the nearer part;
+5. once every signal is summed, each threat's approach is faded by its ``k_e``, held to a
+   braking curve that stops it at the standoff while closing, and pushed back out by a
+   stiff, critically damped wall (stiffness ``a_max / margin``) inside it
+   (:func:`guard_threat`); a predicted near miss gets the lateral acceleration that widens
+   it (:func:`dodge_threat`), so a moving obstacle is dodged across its path rather than
+   fled from;
+6. a command that would need a tension below the floor is replaced by the nearest one that
+   does not and that still keeps every threat's approach bound (as a penalty ten times
+   the command's weight: :func:`cablerobot.core.control.tension_feasible_command`): a
+   suspended robot brakes an upward approach only as fast as gravity allows, so the
+   command gives way in the other directions and in orientation, not towards the obstacle.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .avoidance_paper import adaptive_gains, tangent
+from .control import add_regulator_input
+from .scene import segment_distance
+from .vec3 import axpy, dot, norm, scale, sub, unit, vec
+
+#: closing speed below which the guarded law does not count a threat as closing in [m/s]
+CLOSING_SPEED = 0.01
+#: how far ahead the guarded law predicts a near miss [s]
+DODGE_HORIZON = 1.0
+#: below this time to the closest approach the dodge fades out linearly [s]
+DODGE_TAU_MIN = 0.1
+#: share of a_max a closing threat is allowed to need for braking to the standoff
+BRAKE_SHARE = 0.1
+#: rate at which a closing threat's speed is held to the braking curve [1/s]
+SPEED_GAIN = 10.0
+#: most acceleration away from the anchors that giving way to the tension floor may add [m/s²]
+FALL_LIMIT = 2.0
+
+
+class Threats(NamedTuple):
+    """One row per threat (the end-effector or a cable point near an obstacle), ``k`` rows.
+
+    Filled by :func:`guarded_input_into`; the first ``n_bound − 1`` rows are in use.
+    """
+
+    direction: np.ndarray  #: (k, 3) unit vector from the threat point to the obstacle
+    closing_speed: np.ndarray  #: (k,) approach speed towards the obstacle [m/s]
+    lever: np.ndarray  #: (k,) λ: the threat point moves λ times the end-effector, in (0, 1]
+    k_e: np.ndarray  #: (k,) Eq. (17)'s main-signal gain for this threat, in [0, 1]
+    gap: np.ndarray  #: (k,) distance left to the standoff, floored [m]
+    offset: np.ndarray  #: (k, 3) threat point minus obstacle centre [m]
+    rel_velocity: np.ndarray  #: (k, 3) threat point's velocity relative to the obstacle [m/s]
+    standoff: np.ndarray  #: (k,) ρ, the standoff radius [m]
+    depth: np.ndarray  #: (k,) how far the threat point is inside the standoff [m]
+
+
+@njit(cache=True)
+def threat_buffers(k):
+    """An uninitialised :class:`Threats` with ``k`` rows."""
+    return Threats(np.empty((k, 3)), np.empty(k), np.empty(k), np.empty(k), np.empty(k),
+                   np.empty((k, 3)), np.empty((k, 3)), np.empty(k), np.empty(k))  # fmt: skip
+
+
+@njit(cache=True)
+def _perp_unit(a, e2, tol):
+    """Unit component of ``a`` perpendicular to the unit ``e2``, and whether it is usable."""
+    perp = axpy(-dot(a, e2), e2, a)
+    npp = norm(perp)
+    na = norm(a)
+    if na > 0.0 and npp > tol * na:
+        return unit(perp), True
+    return perp, False
+
+
+@njit(cache=True)
+def slide(V2, to_anchors, to_goal, V1, V1_fallback):
+    """:func:`slide_direction` on tuples."""
+    n2 = norm(V2)
+    if n2 == 0.0:
+        return (1.0, 0.0, 0.0)
+    e2 = (V2[0] / n2, V2[1] / n2, V2[2] / n2)
+    up, ok_up = _perp_unit(to_anchors, e2, 0.2)
+    side, ok_side = _perp_unit(to_goal, e2, 1e-3)
+    if ok_up and ok_side:
+        both = (up[0] + side[0], up[1] + side[1], up[2] + side[2])
+        nb = norm(both)
+        if nb > 1e-6:  # round the anchors' side without turning back from the goal
+            return (both[0] / nb, both[1] / nb, both[2] / nb)
+        return side
+    if ok_up:
+        return up
+    if ok_side:
+        return side
+    n3, _ = tangent(V1, V2, V1_fallback)
+    return n3
+
+
+@njit(cache=True)
+def slide_direction(V2, to_anchors, to_goal, V1, V1_fallback):
+    """Guarded law's tangent: towards the anchors' side of the obstacle, else the goal's.
+
+    A suspended robot's cables fill the cone between the platform and the anchors, so passing
+    the obstacle on the anchors' side leaves it below the platform, clear of every cable; the
+    goal direction's component perpendicular to ``V2`` is the shortest way round. The tangent
+    is the sum of the two unit tangents (either alone where the other is degenerate); where both
+    are degenerate, the paper's ``V1 × V2`` chain.
+
+    Parameters
+    ----------
+    V2 : ndarray, shape (3,)
+        End-effector to obstacle [m].
+    to_anchors, to_goal : ndarray, shape (3,)
+        End-effector to the anchors' centroid, and to the goal [m].
+    V1, V1_fallback : ndarray, shape (3,)
+        As in :func:`cablerobot.core.avoidance_paper.tangent_direction`.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Unit vector perpendicular to ``V2``.
+    """
+    n = slide(vec(V2), vec(to_anchors), vec(to_goal), vec(V1), vec(V1_fallback))
+    return np.array([n[0], n[1], n[2]])
+
+
+@njit(cache=True)
+def keep_outside(center, point, radius):
+    """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
+    d = sub(point, center)
+    nd = norm(d)
+    if nd >= radius or nd == 0.0:
+        return point  # nd = 0: no direction to push along; the caller's tangent already moved it
+    return axpy(radius / nd, d, center)
+
+
+@njit(cache=True)
+def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0.0):
+    """Guarded law: bound the command's approach towards one threat (modifies ``u`` in place).
+
+    With ``a = u·ê`` the commanded acceleration towards the obstacle: while the threat is not
+    closing in, an approach ``a > 0`` is weighted by ``k_e`` (Eq. (17)'s main-signal gain,
+    applied to the approach only, so the tangential part still carries the end-effector on
+    towards the goal); while it closes in at ``v_c``, its speed is held to the braking curve
+    ``v_b = √(2 a_b gap)``, ``a_b = BRAKE_SHARE · a_max · lam`` the braking the threat point
+    is allotted: below the curve ``a`` may not exceed ``SPEED_GAIN (v_b − v_c) / lam``, at or
+    above it ``a`` is held at or below ``−v_c² / (2 gap lam)``, the deceleration that stops it
+    at the standoff (up to ``a_max``). Inside the standoff (``depth > 0``) ``a`` is held at or
+    below ``−(k_w depth + 2√k_w v_c) / lam``,
+    a critically damped wall of stiffness ``k_w`` that pushes the threat back out against
+    whatever carried it in (model error, a moving obstacle). The lever factor ``lam`` enters
+    because the threat point moves ``lam`` times the end-effector's translation.
+
+    Parameters
+    ----------
+    u : ndarray, shape (6,)
+        Regulator input; its translational part is modified.
+    v_close : float
+        Closing speed of the threat point towards the obstacle [m/s] (positive: closing).
+    e_hat : ndarray, shape (3,)
+        Unit direction from the threat point to the obstacle.
+    lam : float
+        Lever factor, in (0, 1].
+    k_e : float
+        Eq. (17)'s main-signal gain for this threat, in [0, 1].
+    gap : float
+        Distance left to the standoff [m] (floored by the caller).
+    a_max : float
+        Largest braking acceleration of the end-effector [m/s²].
+    depth : float
+        How far the threat point is inside the standoff [m] (≤ 0 outside).
+    stiffness : float
+        ``k_w`` [1/s²].
+
+    Returns
+    -------
+    float
+        The bound now met, ``u·ê`` [m/s²].
+    """
+    a_in = u[0] * e_hat[0] + u[1] * e_hat[1] + u[2] * e_hat[2]
+    target = k_e * a_in if a_in > 0.0 else a_in
+    if v_close > 0.0:
+        v_allowed = np.sqrt(2.0 * BRAKE_SHARE * a_max * lam * gap)
+        if v_close >= v_allowed:
+            target = min(target, -min(v_close * v_close / (2.0 * gap) / lam, a_max))
+        else:
+            target = min(target, SPEED_GAIN * (v_allowed - v_close) / lam)
+    if depth > 0.0:
+        push = (stiffness * depth + 2.0 * np.sqrt(stiffness) * v_close) / lam
+        target = min(target, -min(push, a_max))
+    for k in range(3):
+        u[k] += (target - a_in) * e_hat[k]
+    return target
+
+
+@njit(cache=True)
+def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
+    """Guarded law: widen a predicted near miss to the standoff (modifies ``u`` in place).
+
+    With the threat point at ``r`` from the obstacle and moving at ``w`` relative to it, the
+    constant-velocity closest approach is at ``τ* = −r·w/‖w‖²`` with miss vector
+    ``m = r + τ* w``. If ``0 < τ* < horizon`` and ``‖m‖ < rho``, the lateral acceleration
+    ``2 (rho − ‖m‖)/τ*²`` along ``m̂`` (perpendicular to ``w``) opens the miss to ``rho`` by then;
+    it acts through the lever factor ``lam``, is capped at ``a_max``, and fades out linearly for
+    ``τ* < DODGE_TAU_MIN`` (with ``τ*`` floored there), so that it has no jump as the closest
+    approach arrives; relative speeds below
+    ``CLOSING_SPEED`` are left to :func:`guard_threat` (a prediction would only chatter). A
+    head-on approach (``m ≈ 0``) dodges along ``prefer``'s component
+    perpendicular to ``w``.
+    """
+    ww = dot(w_vec, w_vec)
+    if ww < CLOSING_SPEED * CLOSING_SPEED:
+        return  # creeping: the approach bound handles it; a prediction would only chatter
+    if norm(r_vec) <= rho and ww < (5.0 * CLOSING_SPEED) ** 2:
+        return  # creeping inside the standoff: the approach bound holds it; a dodge would chatter
+    tau = -dot(r_vec, w_vec) / ww
+    if tau <= 0.0 or tau >= horizon:
+        return
+    miss = axpy(tau, w_vec, r_vec)
+    nm = norm(miss)
+    if nm >= rho:
+        return
+    if nm > 1e-4:
+        dirn = (miss[0] / nm, miss[1] / nm, miss[2] / nm)
+    else:
+        sw = np.sqrt(ww)
+        wn = (w_vec[0] / sw, w_vec[1] / sw, w_vec[2] / sw)
+        side = axpy(-dot(prefer, wn), wn, prefer)
+        nd = norm(side)
+        if nd < 1e-9:
+            return
+        dirn = (side[0] / nd, side[1] / nd, side[2] / nd)
+    # continuous as the closest approach arrives (τ* → 0), where dodging no longer widens the
+    # miss and the approach bound takes over: a switch there would be a one-sample torque spike
+    t_eff = max(tau, DODGE_TAU_MIN)
+    a = min(2.0 * (rho - nm) / (t_eff * t_eff) * min(tau / DODGE_TAU_MIN, 1.0) / lam, a_max)
+    for k in range(3):
+        u[k] += a * dirn[k]
+
+
+@njit(cache=True)
+def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec):
+    """Fill row ``q`` of a :class:`Threats`."""
+    for k in range(3):
+        thr.direction[q, k] = e_hat[k]
+        thr.offset[q, k] = r_vec[k]
+        thr.rel_velocity[q, k] = w_vec[k]
+    thr.closing_speed[q] = dot(w_vec, e_hat)
+    thr.lever[q] = lam
+    thr.k_e[q] = k_e
+    thr.gap[q] = max(dist - rho, d_floor)
+    thr.standoff[q] = rho
+    thr.depth[q] = rho - dist
+
+
+@njit(cache=True)
+def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstacles, avoid,
+                       geometry, work):  # fmt: skip
+    """The guarded law's combined input into ``work.u`` (see the module docstring).
+
+    Called by :func:`cablerobot.core.avoidance.avoidance_input_into` once some obstacle is
+    within a safety sphere, with ``work.u`` zeroed and ``work.u_main`` holding Eq. (5).
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+    X_goal : ndarray, shape (6,)
+    V1, V1f : tuple of 3 floats
+        ``X₀ − X_e`` and ``X_e − X_f`` (Eq. (8) and its fallback).
+    to_anchors : tuple of 3 floats
+        End-effector to the anchors' centroid [m].
+    d_ie : float
+        ``‖X₀ − X_e‖`` [m].
+    anchors : ndarray, shape (n, 3)
+    obstacles : Obstacles
+    avoid : AvoidSettings
+    geometry : Geometry
+    work : AvoidWork
+
+    Returns
+    -------
+    n_bound : int
+        Rows of ``work.limits`` / ``work.bounds`` in use: the approach bound
+        ``limits[q]·u ≤ bounds[q]`` of every threat, then the fall limit.
+    """
+    u, u_main, thr = work.u, work.u_main, work.threats
+    limits, bounds = work.limits, work.bounds
+    RR, d_floor, K_o = avoid.safety_radius, avoid.d_floor, avoid.K_o
+    r_ee, margin, a_max = avoid.ee_radius, avoid.margin, avoid.brake_limit
+    radius = obstacles.radius
+    centers, velocities = geometry.centers, geometry.velocities
+    tips, tpar, dists = geometry.tips, geometry.tpar, geometry.dist
+    wall = a_max / max(margin, d_floor)
+    g = vec(X_goal)
+    p = vec(X)
+    v = vec(Xd)
+    to_goal = sub(g, p)
+    n_thr = 0
+    for j in range(radius.shape[0]):
+        c = vec(centers[j])
+        vo = vec(velocities[j])
+        V2 = sub(c, p)
+        d_oe = norm(V2)
+        rel = sub(v, vo)
+        closing = dot(rel, V2) > CLOSING_SPEED * d_oe
+        if avoid.ee_on and d_oe < RR:
+            rho = min(radius[j] + r_ee + margin, RR - d_floor)
+            ahead = segment_distance(p, g, c) < rho  # it blocks the straight way to the goal
+            k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
+            e_hat = scale(1.0 / max(d_oe, 1e-12), V2)
+            _set_threat(thr, n_thr, e_hat, 1.0, k_e_j, d_oe, rho, d_floor, sub(p, c), rel)
+            n_thr += 1
+            if ahead or closing:
+                n3 = slide(V2, to_anchors, to_goal, V1, V1f)
+                # α(d) capped at RR: the temporary set point stays within sensing range
+                sp = keep_outside(c, axpy(min(avoid.c_alpha * d_oe, RR), n3, p), rho)
+                add_regulator_input(X, Xd, sp, X_goal, K_o, k_o, u)
+                work.ee_active[j] = 1.0
+                work.setpoints[j, 0], work.setpoints[j, 1], work.setpoints[j, 2] = sp
+        if not avoid.cables_on:
+            continue
+        ee_clear = d_oe - r_ee
+        for i in range(anchors.shape[0]):
+            dist = dists[j, i]
+            if dist >= RR:
+                continue
+            tc = tpar[j, i]
+            # Where the end-effector is the nearer part its own term acts instead. An anchored
+            # cable cannot go round an obstacle, only keep it on the side it is on, so the
+            # cable is only guarded: the main signal's approach is faded out at the standoff
+            # and a closing cable point is braked (or stepped away from a moving obstacle). A
+            # set-point push here would balance the main signal far from the goal and hold the
+            # end-effector there.
+            if dist >= ee_clear or tc < avoid.t_min or tc > 1.0 or dist == 0.0:
+                continue
+            a = vec(anchors[i])
+            Xm = axpy(tc, sub(vec(tips[i]), a), a)
+            rho = min(radius[j] + margin, RR - d_floor)
+            # the approach fades over one margin above the standoff (over the whole safety
+            # sphere it would slow every goal that lies near a cable)
+            k_e_j = min(max((dist - rho) / max(margin, d_floor), 0.0), 1.0)
+            _set_threat(thr, n_thr, scale(1.0 / dist, sub(c, Xm)), tc, k_e_j, dist, rho,
+                        d_floor, sub(Xm, c), axpy(tc, v, scale(-1.0, vo)))  # fmt: skip
+            n_thr += 1
+            work.cable_active[j, i] = 1.0
+    for k in range(6):
+        u[k] += u_main[k]  # the guarded law weights the main signal per threat, below
+    for q in range(n_thr):
+        dodge_threat(u, thr.offset[q], thr.rel_velocity[q], thr.lever[q], thr.standoff[q],
+                     DODGE_HORIZON, a_max, to_anchors)  # fmt: skip
+    for q in range(n_thr):
+        bounds[q] = guard_threat(u, thr.closing_speed[q], thr.direction[q], thr.lever[q],
+                                 thr.k_e[q], thr.gap[q], a_max, thr.depth[q], wall)  # fmt: skip
+        limits[q, 0:3] = thr.direction[q]
+        limits[q, 3:6] = 0.0
+    # giving way may not drop the end-effector away from the anchors faster than FALL_LIMIT
+    # beyond the command: on a suspended robot that is the one escape always feasible, and low
+    # in the workspace, where the cables are steep and lateral authority small, it runs away
+    na = norm(to_anchors)
+    if na > 0.0:
+        for k in range(3):
+            limits[n_thr, k] = -to_anchors[k] / na
+        limits[n_thr, 3:6] = 0.0
+        bounds[n_thr] = -dot(u, to_anchors) / na + FALL_LIMIT
+        n_thr += 1
+    return n_thr

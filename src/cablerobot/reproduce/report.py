@@ -1,0 +1,178 @@
+"""Writing the reproduction report: ``reproduce.json``, ``report.md`` and ``report.html``."""
+
+import base64
+import html
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+from .verdicts import DIFFERS, NOT_COMPARABLE, REPRODUCED
+
+
+def _fmt(v):
+    if v is None:
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list):
+        return "(" + ", ".join(_fmt(x) for x in v) + ")"
+    return str(v)
+
+
+DEVIATIONS = [
+    (
+        "Frame and geometry",
+        "z points down, gravity +z; equilateral triangles of half-sides 0.59 and "
+        "0.085 m, octahedral 3-3 cables; cable 1 is the one the Eq. (21) cable obstacle lies on "
+        "(the paper's numbering is unknown). Reading notes.",
+    ),
+    (
+        "Eq. (1)",
+        "C = [0; Pᵀ(I Ṗ ȯ + Pȯ × I Pȯ)] (a P lost in the print); generalised cable force "
+        "−S_Jᵀ T with S_J = ∂q/∂X. Reading notes.",
+    ),
+    ("Eq. (2), (6)", "the lost minus sign of T = −S_J⁻ᵀ(…) is restored. Reading notes."),
+    ("Eq. (3)–(4)", "no integral term (K_i = 0); velocity weights 1 where a table gives none."),
+    (
+        "Eq. (7) plant",
+        "tension-driven: the motors' inner loop realises the commanded tensions; the "
+        "logged torque is Eq. (2) for the drum motion that results. A motor-driven plant (drum "
+        "inertia "
+        "and friction driven by the torques) is available; with it the drum feed-forward of the "
+        "commanded acceleration adds the drums' reflected inertia to the controller's and the "
+        "Section 3.1 sag falls to 0.011 m.",
+    ),
+    (
+        "Section 3.1 load",
+        "plant 1.09 + 2 kg, controller model 1 + 2 kg; 'one tenth' read as "
+        "Q_z = 5; Eq. (19)'s X_f1 / X_f2 labels swapped relative to the text.",
+    ),
+    (
+        "Eq. (8)–(17), avoidance law",
+        "the 'guarded' law: the paper's temporary set point, second LQR, lever rule and "
+        "Eq. (17) gains, with an anchors-side / goal-side tangent, gating while the way is "
+        "blocked or the obstacle closes in, set points at most RR away and outside a standoff "
+        "sphere (r_o + r_ee + 3 cm), Eq. (17) measured from that standoff, cables guarded rather "
+        "than pushed, a per-threat approach bound (a braking curve while closing, a stiff wall "
+        "inside the standoff, a predicted-miss dodge), and a tension floor: a command that would "
+        "need a slack cable is replaced by the nearest feasible one that keeps the approach "
+        "bounds. The paper's literal law ('paper') is kept; the README's randomised campaign "
+        "compares the two (the literal law collides in most of its cases).",
+    ),
+    ("Eq. (21) O2", "the printed ×√2 is dropped (it puts O2 inside the end-effector at t = 0)."),
+    (
+        "Section 3.3 fixed obstacle",
+        "its position is not printed; the moving obstacle's t = 0.5 s position is used.",
+    ),
+    ("Clearance", "reported signed (negative: penetration); the paper's zero is a clamped value."),
+    (
+        "Section 4 torque bound",
+        "the DC-motor line −τ_s(1 + β̇/ω_n) ≤ τ ≤ τ_s(1 − β̇/ω_n), checked "
+        "at every step of the motion, Table IV motors (Table VI's are for the experiment).",
+    ),
+    (
+        "Eq. (23)",
+        "the printed obstacle blocks the goal in this geometry; a mid-path obstacle, the "
+        "text's 'in the middle of the optimal path', is reported beside it.",
+    ),
+    ("Obstacle radius in Section 4.2", "0.025 m as in Sections 3.2–3.3 (Table V gives none)."),
+]
+
+
+def _cells(r):
+    """The table cells of one row: quantity, paper, cablerobot, difference, verdict, note."""
+    unit = f" {r.unit}" if r.unit and r.value is not None else ""
+    tol = f" ({r.tolerance})" if r.tolerance else ""
+    return [r.quantity, _fmt(r.paper), _fmt(r.value) + unit, _fmt(r.difference),
+            r.verdict + tol, r.note]  # fmt: skip
+
+
+def _summary_counts(cases):
+    rows = [r for c in cases for r in c.rows]
+    return {v: sum(r.verdict == v for r in rows) for v in (REPRODUCED, DIFFERS, NOT_COMPARABLE)}
+
+
+def write_report(cases, out):
+    """Write ``reproduce.json``, ``report.md`` and a self-contained ``report.html``."""
+    out = Path(out)
+    counts = _summary_counts(cases)
+    data = {
+        "counts": counts,
+        "cases": [
+            {
+                **{k: v for k, v in asdict(c).items() if k != "rows"},
+                "rows": [asdict(r) for r in c.rows],
+            }
+            for c in cases
+        ],
+        "deviations": [{"topic": t, "reading": d} for t, d in DEVIATIONS],
+    }
+    (out / "reproduce.json").write_text(json.dumps(data, indent=2, default=float) + "\n")
+    md = [
+        "# cablerobot — reproduction of the reference paper",
+        "",
+        f"Rows: {counts[REPRODUCED]} reproduced, {counts[DIFFERS]} differ, "
+        f"{counts[NOT_COMPARABLE]} not comparable. Every cablerobot value comes from a run made "
+        "by `cablerobot reproduce`; the paper's values appear only in the 'paper' column.",
+        "",
+    ]
+    for c in cases:
+        md += [
+            f"## {c.title}",
+            "",
+            c.setting,
+            "",
+            "| quantity | paper | cablerobot | difference | verdict | note |",
+            "| --- | --- | --- | --- | --- | --- |",
+        ]
+        md += ["| " + " | ".join(_cells(r)) + " |" for r in c.rows]
+        md.append("")
+        for cap, f in c.figures:
+            md += [f"![{cap}]({f})", f"*{cap}*", ""]
+        if c.animation:
+            md += [f"![animation]({c.animation})", ""]
+    md += ["## Deviations from the printed paper", ""]
+    md += [f"- **{t}**: {d}" for t, d in DEVIATIONS]
+    (out / "report.md").write_text("\n".join(md) + "\n")
+    (out / "report.html").write_text(_html(cases, counts, out))
+
+
+def _img(out, name, mime):
+    data = base64.b64encode((out / name).read_bytes()).decode()
+    return f'<img alt="{html.escape(name)}" src="data:{mime};base64,{data}">'
+
+
+def _html(cases, counts, out):
+    e = html.escape
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>cablerobot reproduction</title>",
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
+        "table{border-collapse:collapse;width:100%;font-size:0.9em}td,th{border:1px solid #ccc;"
+        "padding:4px}th{background:#eee}.reproduced{background:#e6f5e6}.differs{background:#fbe9e7}"
+        "img{max-width:100%}</style></head><body>",
+        "<h1>cablerobot — reproduction of the reference paper</h1>",
+        f"<p>{counts[REPRODUCED]} reproduced, {counts[DIFFERS]} differ, {counts[NOT_COMPARABLE]} "
+        "not comparable. Every cablerobot value comes from a run made by "
+        "<code>cablerobot reproduce</code>.</p>",
+    ]
+    for c in cases:
+        parts += [
+            f"<h2>{e(c.title)}</h2><p>{e(c.setting)}</p><table><tr><th>quantity</th>"
+            "<th>paper</th><th>cablerobot</th><th>difference</th><th>verdict</th><th>note</th></tr>"
+        ]
+        for r in c.rows:
+            cells = "".join(f"<td>{e(x)}</td>" for x in _cells(r))
+            parts.append(f"<tr class='{r.verdict.replace(' ', '-')}'>{cells}</tr>")
+        parts.append("</table>")
+        for cap, f in c.figures:
+            parts.append(
+                f"<figure>{_img(out, f, 'image/png')}<figcaption>{e(cap)}</figcaption></figure>"
+            )
+        if c.animation:
+            parts.append(f"<figure>{_img(out, c.animation, 'image/gif')}</figure>")
+    parts.append("<h2>Deviations from the printed paper</h2><ul>")
+    parts += [f"<li><b>{e(t)}</b>: {e(d)}</li>" for t, d in DEVIATIONS]
+    parts.append("</ul></body></html>")
+    return "\n".join(parts) + "\n"
