@@ -8,15 +8,20 @@ from hypothesis import strategies as st
 import cablerobot as cr
 from cablerobot.core.control import feedback_linearization, tension_feasible_command
 from cablerobot.core.linalg import lower_bounded_lsq
+from cablerobot.core.tension_distribution import METHOD_EXACT, Distribution
 
 vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
+
+
+#: the paper's exact inverse of S_J (ICaSbot has six cables)
+EXACT = Distribution(METHOD_EXACT, np.zeros(6))
 
 
 def _qp_reference(X, Xd, u, model, floor, W, E, b, weight=0.0):
     """SLSQP on ``(v − u)ᵀ W (v − u) + weight Σ max(0, E v − b)²`` with ``T(v) ≥ floor``."""
     from scipy.optimize import minimize
 
-    T = lambda v: feedback_linearization(X, Xd, v, model)[0]  # noqa: E731
+    T = lambda v: feedback_linearization(X, Xd, v, model, EXACT)[0]  # noqa: E731
     cost = lambda v: (v - u) @ W @ (v - u) + weight * np.sum(np.maximum(E @ v - b, 0) ** 2)  # noqa: E731
     cons = [{"type": "ineq", "fun": lambda v: T(v) - floor}]
     res = minimize(cost, np.zeros(6), constraints=cons, method="SLSQP",
@@ -46,18 +51,18 @@ def test_tension_feasible_command_keeps_the_floor_and_is_the_nearest():
     W = np.diag([1.0, 1, 1, 9, 9, 9])
     # 30 m/s² downward: the cables would have to push
     u = np.array([2.0, 0.0, 30.0, 0, 0, 0])
-    assert feedback_linearization(X, Xd, u, model)[0].min() < 0
+    assert feedback_linearization(X, Xd, u, model, EXACT)[0].min() < 0
     E, b = np.zeros((1, 6)), np.zeros(1)
-    v, T, tau, changed, ok = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, 0)
+    v, T, tau, changed, ok, _ = tension_feasible_command(X, Xd, u, model, EXACT, 1.0, W, E, b, 0)
     assert ok and changed and T.min() == pytest.approx(1.0, abs=1e-9) and T.min() >= 1.0 - 1e-9
     np.testing.assert_allclose(v, _qp_reference(X, Xd, u, model, 1.0, W, E, b), atol=1e-4)
     # the tensions and torques returned are those of the command returned (Eq. (6))
-    T2, tau2, _ = feedback_linearization(X, Xd, v, model)
+    T2, tau2, _, _ = feedback_linearization(X, Xd, v, model, EXACT)
     np.testing.assert_allclose(T, T2, atol=1e-9)
     np.testing.assert_allclose(tau, tau2, atol=1e-12)
     # a feasible command passes unchanged
     u_ok = np.array([0.0, 0.0, -1.0, 0, 0, 0])
-    v, _, _, changed, _ = tension_feasible_command(X, Xd, u_ok, model, 1.0, W, E, b, 0)
+    v, _, _, changed, _, _ = tension_feasible_command(X, Xd, u_ok, model, EXACT, 1.0, W, E, b, 0)
     assert not changed and np.array_equal(v, u_ok)
 
 
@@ -75,10 +80,10 @@ def test_tension_feasible_command_always_keeps_the_floor(seed):
     E[:k, :3] = rng.normal(size=(k, 3))
     b = rng.normal(scale=3.0, size=4)
     W = np.diag([1.0, 1, 1, 9, 9, 9])
-    v, T, tau, changed, ok = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, k)
+    v, T, tau, changed, ok, _ = tension_feasible_command(X, Xd, u, model, EXACT, 1.0, W, E, b, k)
     assert ok and np.all(np.isfinite(v))
     assert T.min() >= 1.0 - 1e-7
-    T2, tau2, _ = feedback_linearization(X, Xd, v, model)
+    T2, tau2, _, _ = feedback_linearization(X, Xd, v, model, EXACT)
     np.testing.assert_allclose(T, T2, atol=1e-9)
     np.testing.assert_allclose(tau, tau2, atol=1e-12)
     if not changed:
@@ -97,9 +102,9 @@ def test_tension_feasible_command_keeps_the_approach_limits():
     u = np.array([-3.0, 1.0, 25.0, 0, 0, 0])
     E = np.array([[1.0, 0, 0, 0, 0, 0]])
     b = np.array([-3.0])
-    free, *_ = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, 0)
+    free, *_ = tension_feasible_command(X, Xd, u, model, EXACT, 1.0, W, E, b, 0)
     assert free[0] > -3.0 + 0.05  # unlimited, the nearest command gives way along +x
-    v, T, _, _, ok = tension_feasible_command(X, Xd, u, model, 1.0, W, E, b, 1)
+    v, T, _, _, ok, _ = tension_feasible_command(X, Xd, u, model, EXACT, 1.0, W, E, b, 1)
     assert ok and T.min() >= 1.0 - 1e-9
     assert v[0] < free[0] - 0.1
     ref = _qp_reference(X, Xd, u, model, 1.0, W, E, b, PENALTY_WEIGHT)

@@ -123,9 +123,9 @@ def test_bad_scenario_fields_are_named(edit, exc, match):
         scenario_with(edit)
 
 
-def test_regulator_needs_six_cables():
+def test_changing_the_cable_count_names_the_arrays_left_behind():
     robot = cr.load_robot("icasbot")
-    eight = robot.with_changes(
+    arrays = dict(
         anchors=np.vstack([robot.anchors, robot.anchors[:2]]),
         attachments=np.vstack([robot.attachments, 0.5 * robot.attachments[2:4]]),
         drum_radius=np.full(8, 0.015),
@@ -134,10 +134,12 @@ def test_regulator_needs_six_cables():
         stall_torque=np.full(8, 0.75),
         no_load_speed=np.full(8, 30.0),
     )
+    with pytest.raises(cr.ConfigError, match=r"t_min: expected shape \(8,\), got shape \(6,\)"):
+        robot.with_changes(**arrays)
+    eight = robot.with_changes(**arrays, t_min=0.0, t_max=np.inf)
     assert eight.jacobian(eight.home_pose).shape == (8, 6)  # the model takes any n
-    sc = cr.load_scenario("sec31-qz50")
-    with pytest.raises(cr.ControllerError, match=r"needs exactly 6 cables.*has 8"):
-        sc.with_changes(robot=eight)
+    sc = cr.load_scenario("sec31-qz50").with_changes(robot=eight)
+    assert sc.distribution_method() == "qp"  # eight cables: the tension distribution
 
 
 def test_bad_arguments_to_model_functions():

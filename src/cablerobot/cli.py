@@ -9,8 +9,10 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
+
 from . import __version__
-from .errors import CableRobotError, SlackCableWarning
+from .errors import CableRobotError, ConfigError, SlackCableWarning
 
 
 def _cmd_scenarios(args):
@@ -20,6 +22,80 @@ def _cmd_scenarios(args):
     for name in names("scenarios"):
         sc = load_scenario(name)
         print(f"{name:<24} {sc.title}")
+    return 0
+
+
+def _cmd_robots(args):
+    from .presets import names
+    from .robot_file import load_robot
+
+    for name in names("robots"):
+        r = load_robot(name)
+        print(f"{name:<12} {r.n_cables} cables  {r.description}")
+    return 0
+
+
+def _default_box(robot):
+    """A grid box inside the anchors' bounding box (for a suspended robot, below the anchors)."""
+    lo, hi = robot.anchors.min(axis=0), robot.anchors.max(axis=0)
+    for k in range(3):
+        if hi[k] - lo[k] < 1e-9:  # all anchors in one plane: the workspace hangs below it
+            far = 2.0 * robot.home_pose[k] - lo[k]
+            lo[k], hi[k] = min(lo[k], far), max(hi[k], far)
+    pad = 0.1 * (hi - lo)
+    return lo + pad, hi - pad
+
+
+def _cmd_workspace(args):
+    import csv
+
+    from . import plots
+    from .robot_file import load_robot
+    from .workspace import dlcc_map, grid_poses, wrench_feasible_workspace
+
+    robot = load_robot(args.robot)
+    lo, hi = _default_box(robot)
+    if args.box:
+        lo, hi = np.array(args.box[0::2], float), np.array(args.box[1::2], float)
+        if np.any(hi < lo):
+            raise ConfigError(f"--box: each max must be ≥ its min, got {args.box}")
+    nx, ny, nz = args.grid
+    if min(args.grid) < 1:
+        raise ConfigError(f"--grid: needs at least one point per axis, got {args.grid}")
+    axes = [np.linspace(a, b, k) for a, b, k in zip(lo, hi, (nx, ny, nz), strict=True)]
+    poses = grid_poses(robot, *axes, orientation=args.orientation)
+    wmap = wrench_feasible_workspace(robot, poses, payload=args.payload, n_workers=args.workers)
+    out = Path(args.out or Path("runs") / f"{robot.name}-workspace")
+    out.mkdir(parents=True, exist_ok=True)
+    rows = wmap.rows()
+    with open(out / "workspace.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    plots.plot_workspace(wmap, robot, out / "workspace.png")
+    plots.plot_workspace_3d(wmap, robot, out / "workspace_3d.png")
+    print(f"workspace     {int(wmap.feasible.sum())} of {len(rows)} poses wrench-feasible "
+          f"(payload {args.payload:g} kg)")  # fmt: skip
+    if args.dlcc_map:
+        from .scenario_file import load_scenario
+
+        sc = load_scenario(args.dlcc_map)
+        starts = wmap.poses[wmap.feasible]
+        res = dlcc_map(sc, starts, args.move, resolution=args.resolution,
+                       max_payload=args.max_payload, n_workers=args.workers)  # fmt: skip
+        with open(out / "dlcc_map.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["x", "y", "z", "psi", "theta", "phi", "dlcc", "binding"])
+            for X, r in zip(starts, res, strict=True):
+                w.writerow([*map(float, X), r["dlcc"], r["binding"]])
+        plots.plot_dlcc_map(starts, [r["dlcc"] for r in res], robot, out / "dlcc_map.png",
+                            title=f"{robot.name}: DLCC of a move by {args.move[:3]} m "
+                            f"({sc.name}'s controller)")  # fmt: skip
+        vals = np.array([r["dlcc"] for r in res])
+        fin = vals[np.isfinite(vals)]
+        if fin.size:
+            print(f"DLCC map      {fin.size} poses, {fin.min():.3g}–{fin.max():.3g} kg")
+    print(f"wrote         {out}/")
     return 0
 
 
@@ -261,6 +337,50 @@ def build_parser():
 
     s = sub.add_parser("scenarios", help="list the bundled scenarios")
     s.set_defaults(func=_cmd_scenarios)
+
+    s = sub.add_parser("robots", help="list the bundled robots")
+    s.set_defaults(func=_cmd_robots)
+
+    s = sub.add_parser(
+        "workspace",
+        help="wrench-feasible workspace of a robot on a grid (and a DLCC map)",
+        description="Poses of a grid where the static wrench (gravity + payload) is feasible "
+        "within the tension limits, with each pose's tension margin (how far every cable can "
+        "stay from its limits, N); workspace.csv, workspace.png (slices), workspace_3d.png. "
+        "With --dlcc-map SCENARIO: the DLCC of a short move (--move) from every feasible pose "
+        "with that scenario's controller (dlcc_map.csv, dlcc_map.png).",
+    )
+    s.add_argument("robot", help="bundled robot name, robot TOML, or CASPR model")
+    s.add_argument("--grid", type=int, nargs=3, default=[9, 9, 4], metavar=("NX", "NY", "NZ"))
+    s.add_argument(
+        "--box",
+        type=float,
+        nargs=6,
+        metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
+        help="grid box [m] (default: inside the anchors' bounding box)",
+    )
+    s.add_argument(
+        "--orientation",
+        type=float,
+        nargs=3,
+        default=[0.0, 0.0, 0.0],
+        metavar=("PSI", "THETA", "PHI"),
+        help="orientation of every pose [rad]",
+    )
+    s.add_argument("--payload", type=float, default=0.0, help="carried payload [kg]")
+    s.add_argument("--dlcc-map", metavar="SCENARIO", help="also map the DLCC of a short move")
+    s.add_argument(
+        "--move",
+        type=float,
+        nargs=6,
+        default=[0.05, 0, 0, 0, 0, 0],
+        help="pose change of the DLCC map's move [m, rad]",
+    )
+    s.add_argument("--resolution", type=float, default=0.05, help="DLCC map resolution, kg")
+    s.add_argument("--max-payload", type=float, default=8.0, help="DLCC map search ceiling, kg")
+    s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    s.add_argument("--out", help="output folder (default runs/ROBOT-workspace)")
+    s.set_defaults(func=_cmd_workspace)
 
     s = sub.add_parser(
         "simulate",

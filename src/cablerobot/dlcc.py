@@ -46,7 +46,8 @@ def check_constraints(scenario, result, accuracy=R_E):
     Returns
     -------
     violations : list of Violation
-        In the order: run status, torque, tension, clearance, accuracy (empty if all hold).
+        In the order: run status, torque, tension (slack), tension limits, wrench
+        feasibility, clearance, accuracy (empty if all hold).
     margins : dict
         ``torque`` (1 − peak share of the envelope), ``tension`` (min tension [N]),
         ``accuracy`` (R_e − final position error [m]), ``clearance`` (min clearance [m] or
@@ -84,6 +85,34 @@ def check_constraints(scenario, result, accuracy=R_E):
                 float(result.t[k]),
                 float(result.tensions[k, i]),
                 f"cable tension {result.tensions[k, i]:.3g} N (slack)",
+            )
+        )
+    robot = scenario.robot
+    tol = 1e-9 * np.maximum(1.0, np.abs(result.tensions))
+    outside = ((result.tensions < robot.t_min - tol) & ~neg) | (result.tensions > robot.t_max + tol)
+    if outside.any():
+        k = int(np.argmax(outside.any(axis=1)))
+        i = int(np.argmax(outside[k]))
+        out.append(
+            Violation(
+                "tension limits",
+                i + 1,
+                float(result.t[k]),
+                float(result.tensions[k, i]),
+                f"cable tension {result.tensions[k, i]:.4g} N outside "
+                f"[{robot.t_min[i]:g}, {robot.t_max[i]:g}] N",
+            )
+        )
+    wi = s.get("wrench_infeasible", {"samples": 0})
+    if wi["samples"]:
+        out.append(
+            Violation(
+                "wrench",
+                None,
+                wi["first_time"],
+                wi["max_residual"],
+                f"wrench infeasible within the tension limits from t = {wi['first_time']:.3f} s "
+                f"(nearest feasible wrench misses by up to {wi['max_residual']:.3g})",
             )
         )
     clearance = None

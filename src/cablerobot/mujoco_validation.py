@@ -172,6 +172,7 @@ def simulate(scenario):
     plant = MujocoPlant(sc.robot, sc.payload, sc.dt)
     model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
     K = sc.regulator.gain()
+    dist = sc.distribution()
     plant.set_state(sc.start, np.zeros(6))
     n = sc.n_steps + 1
     LX, LV, LT = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, sc.robot.n_cables))
@@ -180,7 +181,7 @@ def simulate(scenario):
         X, Xd = plant.state()
         if k % sc.ctrl_every == 0:
             u = regulator_input(X, Xd, sc.goal, K)
-            T, _, ok = feedback_linearization(X, Xd, u, model_hat)
+            T, _, ok, _ = feedback_linearization(X, Xd, u, model_hat, dist)
             if not ok:
                 raise CableRobotError(f"MuJoCo run: singular Jacobian at t = {k * sc.dt:.4f} s")
         LX[k], LV[k], LT[k] = X, Xd, T

@@ -235,3 +235,93 @@ def plot_margins(scan, path, title="Constraint margins against the payload"):
         ax.grid(alpha=0.3)
     fig.suptitle(title + " (red: infeasible payloads)")
     return _save(fig, path)
+
+
+def plot_workspace(wmap, robot, path, title=None):
+    """Wrench-feasible workspace: x–y slices at each grid z, coloured by the tension margin.
+
+    Parameters
+    ----------
+    wmap : WorkspaceMap
+    robot : Robot
+    path : path-like
+    """
+    P = wmap.poses[:, :3]
+    zs = np.unique(P[:, 2])
+    cols = min(4, zs.size)
+    rows = int(np.ceil(zs.size / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols + 1.2, 3.3 * rows), squeeze=False)
+    fin = np.isfinite(wmap.margin)
+    vmax = float(np.abs(wmap.margin[fin]).max()) if fin.any() else 1.0
+    im = None
+    for ax, z in zip(axes.flat, zs, strict=False):
+        k = np.isclose(P[:, 2], z)
+        ok = k & wmap.feasible
+        im = ax.scatter(P[ok, 0], P[ok, 1], c=np.clip(wmap.margin[ok], -vmax, vmax), cmap="viridis",
+                        vmin=0.0, vmax=vmax, s=36, marker="s")  # fmt: skip
+        bad = k & ~wmap.feasible
+        ax.scatter(P[bad, 0], P[bad, 1], color="lightgray", s=36, marker="s", label="infeasible")
+        ax.scatter(robot.anchors[:, 0], robot.anchors[:, 1], color="k", marker="^", s=20,
+                   label="anchors (x, y)")  # fmt: skip
+        ax.set_title(f"z = {z:.3f} m", fontsize=9)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+    for ax in list(axes.flat)[zs.size :]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7, loc="best")
+    if im is not None:
+        fig.colorbar(im, ax=axes, label="tension margin [N]", shrink=0.8)
+    fig.suptitle(title or f"{robot.name}: wrench-feasible workspace "
+                 f"({wmap.feasible.sum()} of {wmap.feasible.size} poses, payload "
+                 f"{wmap.payload:g} kg)")  # fmt: skip
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_workspace_3d(wmap, robot, path):
+    """The feasible poses of a workspace map in 3-D, coloured by tension margin, with anchors."""
+    fig = plt.figure(figsize=(6.5, 5.5))
+    ax = fig.add_subplot(projection="3d")
+    P = wmap.poses[:, :3]
+    ok = wmap.feasible
+    sc = ax.scatter(*P[ok].T, c=wmap.margin[ok], cmap="viridis", s=14)
+    ax.scatter(*robot.anchors.T, color="k", marker="^", s=30, label="anchors")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(fontsize=8)
+    fig.colorbar(sc, ax=ax, label="tension margin [N]", shrink=0.7)
+    ax.set_title(f"{robot.name}: feasible poses ({ok.sum()} of {ok.size})", fontsize=10)
+    return _save(fig, path)
+
+
+def plot_dlcc_map(starts, values, robot, path, title=None):
+    """DLCC of a short move from each start pose: x–y slices at each z (NaN grey)."""
+    P = np.asarray(starts)[:, :3]
+    v = np.asarray(values, float)
+    zs = np.unique(P[:, 2])
+    cols = min(4, zs.size)
+    rows = int(np.ceil(zs.size / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols + 1.2, 3.3 * rows), squeeze=False)
+    fin = np.isfinite(v)
+    vmax = float(v[fin].max()) if fin.any() and v[fin].max() > 0 else 1.0
+    im = None
+    for ax, z in zip(axes.flat, zs, strict=False):
+        k = np.isclose(P[:, 2], z)
+        ok = k & fin
+        im = ax.scatter(P[ok, 0], P[ok, 1], c=v[ok], cmap="magma", vmin=0.0, vmax=vmax, s=40,
+                        marker="s")  # fmt: skip
+        ax.scatter(P[k & ~fin, 0], P[k & ~fin, 1], color="lightgray", s=40, marker="s")
+        ax.set_title(f"z = {z:.3f} m", fontsize=9)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    for ax in list(axes.flat)[zs.size :]:
+        ax.axis("off")
+    if im is not None:
+        fig.colorbar(im, ax=axes, label="DLCC [kg]", shrink=0.8)
+    fig.suptitle(title or f"{robot.name}: DLCC map")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

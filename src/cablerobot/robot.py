@@ -1,8 +1,8 @@
 """The :class:`Robot`: geometry, end-effector, drums and motors of a cable robot.
 
 A thin typed layer over :mod:`cablerobot.core`: it checks its fields once, then hands plain
-arrays to the compiled functions. Any number of cables ``n`` is accepted by the model; the
-regulator of :mod:`cablerobot.regulator` needs ``n = 6``.
+arrays to the compiled functions. Any number of cables ``n`` is accepted by the model; a
+6-DOF regulator needs ``n ≥ 6`` and S_J of rank 6 (:func:`controllability`).
 """
 
 from dataclasses import dataclass, field, replace
@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .core import dynamics, kinematics, motors
+from .core import tension_distribution as td
 from .core.model import Model
 from .errors import ConfigError, PoseError
 from .validation import as_array, as_float
@@ -62,6 +63,13 @@ class Robot:
     home_pose : ndarray, shape (6,)
         A pose inside the workspace, used to check the Jacobian's rank and as the default
         starting guess of forward kinematics.
+    t_min, t_max : float or ndarray, shape (n,)
+        Tension limits [N], ``0 ≤ t_min ≤ t_max`` (default 0 and ∞): what a tension
+        distribution may command, and what the verdict checks the plant against.
+    com_offset : ndarray, shape (3,)
+        Where the centre of mass lies in the frame the robot's file gave its attachments in
+        [m] (information only: :attr:`attachments` and every pose ``X`` refer to the centre of
+        mass, with axes parallel to that frame; its origin is at ``p − R·com_offset``).
     name, description : str
         Free text.
     """
@@ -78,6 +86,9 @@ class Robot:
     no_load_speed: np.ndarray
     ee_radius: float
     home_pose: np.ndarray
+    t_min: np.ndarray | float = 0.0
+    t_max: np.ndarray | float = np.inf
+    com_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     name: str = "robot"
     description: str = field(default="", repr=False)
 
@@ -113,7 +124,9 @@ class Robot:
             "no_load_speed": as_array(self.no_load_speed, "no_load_speed", (n,), positive=True),
             "ee_radius": as_float(self.ee_radius, "ee_radius", positive=True),
             "home_pose": check_pose(self.home_pose, "home_pose"),
+            "com_offset": as_array(self.com_offset, "com_offset", (3,)),
         }
+        values.update(_tension_limits(self.t_min, self.t_max, n))
         for key, value in values.items():
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
@@ -167,6 +180,8 @@ class Robot:
             np.ascontiguousarray(self.drum_radius),
             np.ascontiguousarray(self.drum_inertia),
             np.ascontiguousarray(self.viscous_friction),
+            np.ascontiguousarray(self.t_min),
+            np.ascontiguousarray(self.t_max),
         )
 
     # -- kinematics -------------------------------------------------------------------------
@@ -304,17 +319,28 @@ class Robot:
             raise PoseError("X: the inertia matrix D(X) is singular")
         return Xdd
 
-    def inverse_dynamics(self, X, Xd, Xdd, payload=0.0):
+    def inverse_dynamics(self, X, Xd, Xdd, payload=0.0, method="qp"):
         """Cable tensions that produce ``Ẍ``: ``S_Jᵀ T = −(D Ẍ + C + ĝ)``, Eq. (2).
 
-        For ``n = 6`` the solution is unique; for ``n > 6`` this returns the minimum-norm
-        solution (which may contain negative tensions that another solution avoids).
+        For ``n = 6`` the solution is unique (and may hold negative tensions, which mean the
+        motion needs a cable to push). For ``n > 6`` the tensions are chosen within
+        ``[t_min, t_max]`` by a tension distribution (:mod:`cablerobot.core.tension_distribution`).
+
+        Parameters
+        ----------
+        X, Xd, Xdd : array_like, shape (6,)
+        payload : float
+            Point mass at the centre [kg].
+        method : {"qp", "closed-form"}
+            ``n > 6`` only: nearest to :meth:`reference_tension` (quadratic programme), or the
+            improved closed form.
 
         Raises
         ------
         PoseError
-            If ``S_J`` is singular at ``X`` (``n = 6``) or ``n < 6`` (the wanted acceleration
-            cannot in general be produced).
+            ``S_J`` singular at ``X``; ``n < 6`` (the acceleration cannot in general be
+            produced); ``n > 6`` and no tensions within the limits produce it (the message
+            gives the wrench error of the nearest feasible wrench).
         """
         X = check_pose(X, "X")
         Xd = as_array(Xd, "Xd", (6,))
@@ -331,7 +357,24 @@ class Robot:
         w = dynamics.generalized_force(X, Xd, Xdd, model)
         if n == 6:
             return np.linalg.solve(S.T, -w)
-        return np.linalg.lstsq(S.T, -w, rcond=None)[0]
+        methods = {"qp": td.METHOD_QP, "closed-form": td.METHOD_CLOSED_FORM}
+        if method not in methods:
+            raise ConfigError(f"method: must be one of {sorted(methods)}, got {method!r}")
+        dist = td.Distribution(methods[method], self.reference_tension())
+        T, residual, ok = td.distribute(np.ascontiguousarray(S.T), -w, self.t_min, self.t_max,
+                                        dist)  # fmt: skip
+        if not ok or residual > 0.0:
+            raise PoseError(
+                f"X: wrench infeasible: no tensions within [t_min, t_max] produce it at "
+                f"{X.tolist()} with payload {payload} kg (nearest feasible wrench misses by "
+                f"{residual:.3g})"
+            )
+        return T
+
+    def reference_tension(self):
+        """Reference of the tension distribution, (n,) [N]: the middle of the limits, or
+        ``t_min`` where ``t_max`` is infinite."""
+        return np.where(np.isfinite(self.t_max), 0.5 * (self.t_min + self.t_max), self.t_min)
 
     def static_tensions(self, X, payload=0.0):
         """Tensions holding the end-effector at rest at ``X``, (n,) [N]."""
@@ -364,6 +407,54 @@ class Robot:
         """Lower and upper motor torque bounds at drum speeds ``omega`` [rad/s], each (…, n)."""
         omega = np.asarray(omega, dtype=float)
         return motors.torque_envelope(omega, self.stall_torque, self.no_load_speed)
+
+
+def _tension_limits(t_min, t_max, n):
+    """Checked ``t_min``, ``t_max`` as (n,) arrays (one value for all cables, or one each)."""
+    lo = np.broadcast_to(np.asarray(t_min, float), (n,)) if np.ndim(t_min) == 0 else t_min
+    hi = np.broadcast_to(np.asarray(t_max, float), (n,)) if np.ndim(t_max) == 0 else t_max
+    lo = as_array(lo, "t_min", (n,), nonnegative=True)
+    hi = np.array(hi, dtype=float)
+    if hi.shape != (n,):
+        raise ConfigError(f"t_max: expected shape ({n},), got {hi.shape}")
+    if np.any(np.isnan(hi)) or np.any(hi <= 0):
+        raise ConfigError(f"t_max: must be positive (inf for no limit), got {hi.tolist()}")
+    bad = np.flatnonzero(lo > hi)
+    if bad.size:
+        i = int(bad[0])
+        raise ConfigError(f"t_min: {lo[i]:g} N is above t_max {hi[i]:g} N for cable {i + 1}")
+    lo, hi = lo.copy(), hi.copy()
+    lo.setflags(write=False)
+    hi.setflags(write=False)
+    return {"t_min": lo, "t_max": hi}
+
+
+def controllability(robot, X):
+    """Why a 6-DOF regulator cannot control ``robot`` at ``X``, or None if it can.
+
+    A cable robot controls every DOF of its end-effector where ``S_J`` has rank 6; with fewer
+    than six cables, or a rank-deficient Jacobian, some directions of motion get no cable force.
+
+    Returns
+    -------
+    str or None
+        The reason, naming the rank and the uncontrolled directions (unit vectors of pose
+        rates), or None.
+    """
+    S = robot.jacobian(X)
+    _, sv, Vt = np.linalg.svd(S, full_matrices=True)
+    rank = int(np.sum(sv > SINGULAR_RCOND * max(sv[0], 1e-300)))
+    if rank >= 6:
+        return None
+    names = ["x", "y", "z", "ψ", "θ", "φ"]
+    desc = []
+    for v in Vt[rank:]:  # the null space of S_J: pose rates no cable length responds to
+        k = int(np.argmax(np.abs(v)))
+        desc.append(f"{names[k]} ({', '.join(f'{x:+.2f}' for x in v)})")
+    return (
+        f"{robot.n_cables} cables give S_J rank {rank} < 6 at {np.round(X, 4).tolist()}: "
+        f"the regulator cannot control {6 - rank} DOF, mainly " + "; ".join(desc)
+    )
 
 
 def _rcond(S):

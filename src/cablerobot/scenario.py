@@ -4,16 +4,24 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .core import tension_distribution as td
 from .core.integrator import PLANT_MOTOR, PLANT_TENSION, Loop
 from .core.scene import clearances
 from .errors import ConfigError, ControllerError, PoseError
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
 from .regulator import LQRSettings, PDSettings
-from .robot import SINGULAR_RCOND, Robot, _rcond, check_pose
+from .robot import SINGULAR_RCOND, Robot, _rcond, check_pose, controllability
 from .validation import as_float
 
 #: plant models by name, as the core's codes
 PLANTS = {"tension": PLANT_TENSION, "motor": PLANT_MOTOR}
+#: tension-distribution methods by name, as the core's codes ("auto": exact for 6 cables,
+#: the quadratic programme for more)
+DISTRIBUTIONS = {
+    "exact": td.METHOD_EXACT,
+    "qp": td.METHOD_QP,
+    "closed-form": td.METHOD_CLOSED_FORM,
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,6 +60,12 @@ class Scenario:
         The avoidance controller; None runs the plain regulator past the obstacles.
     stop_on_collision : bool
         End the run at the first non-positive clearance.
+    tension_distribution : {"auto", "exact", "qp", "closed-form"}
+        How the controller shares the wrench of Eq. (6) among the cables
+        (:mod:`cablerobot.core.tension_distribution`): ``"exact"`` is the paper's
+        ``T = −S_J⁻ᵀ(…)`` (6 cables, no limits); ``"qp"`` the tensions nearest to the robot's
+        reference tension within ``[t_min, t_max]``; ``"closed-form"`` the improved closed
+        form. ``"auto"`` (default): exact for 6 cables, qp for more.
     name, title, description : str
         Identification; ``title`` cites the paper's section and tables.
     paper : dict
@@ -73,6 +87,7 @@ class Scenario:
     obstacles: tuple = ()
     avoidance: AvoidanceSettings | None = None
     stop_on_collision: bool = False
+    tension_distribution: str = "auto"
     name: str = "scenario"
     title: str = ""
     description: str = field(default="", repr=False)
@@ -108,10 +123,20 @@ class Scenario:
             raise ConfigError(
                 f"regulator: expected LQRSettings or PDSettings, got {self.regulator!r}"
             )
-        if self.robot.n_cables != 6:
-            raise ControllerError(
-                f"the feedback-linearization regulator inverts S_J and needs exactly 6 cables; "
-                f"robot {self.robot.name!r} has {self.robot.n_cables}"
+        n = self.robot.n_cables
+        if self.tension_distribution not in (*DISTRIBUTIONS, "auto"):
+            raise ConfigError(
+                f"tension_distribution: must be one of {['auto', *DISTRIBUTIONS]}, "
+                f"got {self.tension_distribution!r}"
+            )
+        for label in ("start", "goal"):
+            why = controllability(self.robot, getattr(self, label))
+            if why is not None:
+                raise ControllerError(f"{label}: {why}")
+        if self.tension_distribution == "exact" and n != 6:
+            raise ConfigError(
+                f"tension_distribution: 'exact' inverts S_J and needs 6 cables; robot "
+                f"{self.robot.name!r} has {n} (use 'qp' or 'closed-form')"
             )
         for label in ("start", "goal"):
             check_static_pose(self.robot, getattr(self, label), self.payload, label)
@@ -165,6 +190,19 @@ class Scenario:
             stop_on_collision=bool(self.stop_on_collision),
         )
 
+    def distribution_method(self):
+        """The tension-distribution method actually used (``"auto"`` resolved)."""
+        if self.tension_distribution != "auto":
+            return self.tension_distribution
+        return "exact" if self.robot.n_cables == 6 else "qp"
+
+    def distribution(self):
+        """The core's :class:`~cablerobot.core.tension_distribution.Distribution`."""
+        return td.Distribution(
+            DISTRIBUTIONS[self.distribution_method()],
+            np.ascontiguousarray(self.robot.reference_tension()),
+        )
+
     def packed_obstacles(self):
         """The core's :class:`~cablerobot.core.scene.Obstacles`."""
         return pack_obstacles(self.obstacles)
@@ -196,8 +234,18 @@ def check_static_pose(robot, X, payload, label):
     S = robot.jacobian(X)
     if _rcond(S) < SINGULAR_RCOND:
         raise PoseError(f"{label}: the Jacobian is singular at {X.tolist()}")
-    T = robot.static_tensions(X, payload)
-    if np.any(T <= 0):
+    try:
+        T = robot.static_tensions(X, payload)
+    except PoseError as exc:
+        raise PoseError(f"{label}: statically infeasible: {exc}") from exc
+    out = np.flatnonzero((T < robot.t_min) | (T > robot.t_max))
+    if out.size and robot.n_cables == 6 and np.all(T > 0):
+        i = int(out[0])
+        raise PoseError(
+            f"{label}: static tension of cable {i + 1} is {T[i]:.4g} N at {X.tolist()} with "
+            f"payload {payload} kg, outside its limits [{robot.t_min[i]:g}, {robot.t_max[i]:g}] N"
+        )
+    if robot.n_cables == 6 and np.any(T <= 0):
         i = int(np.argmin(T))
         raise PoseError(
             f"{label}: static tension of cable {i + 1} is {T[i]:.3g} N at {X.tolist()} "

@@ -20,6 +20,7 @@ Layout (see ``data/scenarios/`` for the bundled paper cases)::
     q_pos = [1, 1, 50, 1, 1, 1]           # one number or six
     q_vel = 1
     r = [1, 1, 0.1, 1, 1, 1]
+    tension_distribution = "auto"         # "exact" (6 cables), "qp", "closed-form", optional
     [simulation]
     plant = "tension"                     # or "motor" (drum dynamics driven by torques)
     stop_on_slack = false
@@ -108,6 +109,9 @@ def scenario_from_dict(data, where="scenario", base="."):
         model_payload=payload.get("model", None),
         model_mass=payload.get("model_mass", None),
         regulator=regulator_from_table(controller),
+        tension_distribution=controller.string(
+            "tension_distribution", "auto", choices={"auto", "exact", "qp", "closed-form"}
+        ),
         plant=sim.string("plant", "tension", choices={"tension", "motor"}),
         stop_on_slack=sim.boolean("stop_on_slack", False),
         stop_on_collision=sim.boolean("stop_on_collision", False),

@@ -51,6 +51,9 @@ class Result:
         Motor torques applied [N·m].
     omega : ndarray, shape (k, n)
         Drum speeds ``β̇`` [rad/s].
+    wrench_residual : ndarray, shape (k,)
+        0 where the commanded tensions produce the wrench Eq. (6) asks for within the tension
+        limits; otherwise the wrench error of the nearest feasible wrench commanded instead.
     summary : dict
         See :func:`summarize`.
     avoidance : dict
@@ -71,6 +74,7 @@ class Result:
     omega: np.ndarray
     summary: dict
     avoidance: dict = field(default_factory=dict)
+    wrench_residual: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def ok(self):
@@ -114,8 +118,8 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
     model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
     K = sc.regulator.gain()
     status, k_end, logs = integrator.run_closed_loop(
-        sc.start, np.zeros(6), plant, model_hat, sc.goal, K, sc.packed_obstacles(),
-        sc.packed_avoidance(avoidance), sc.loop(),
+        sc.start, np.zeros(6), plant, model_hat, sc.distribution(), sc.goal, K,
+        sc.packed_obstacles(), sc.packed_avoidance(avoidance), sc.loop(),
     )  # fmt: skip
     m = k_end + 1
     logs = integrator.Logs(*(a[:m].copy() for a in logs))
@@ -125,6 +129,8 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
     avo = {key: getattr(logs, key) for key in keys}
     t = np.arange(m) * sc.dt
     summary = summarize(sc, t, LX, LV, LA, LT, LTc, Ltau, Lw, status)
+    summary["wrench_infeasible"] = _wrench_infeasible(t, logs.wrench_residual)
+    summary["tension_limits"] = _outside_limits(t, LT, sc.robot)
     summary["obstacles"] = summarize_obstacles(sc, t, avo, avoidance)
     if warn and summary["slack"]["plant"]["samples"] + summary["slack"]["commanded"]["samples"]:
         s = summary["slack"]
@@ -135,7 +141,7 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
             SlackCableWarning,
             stacklevel=2,
         )
-    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary, avo)
+    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary, avo, logs.wrench_residual)
 
 
 def summarize_obstacles(sc, t, avo, avoidance_on):
@@ -172,6 +178,32 @@ def summarize_obstacles(sc, t, avo, avoidance_on):
         "ee_avoidance_time": float(avo["ee_active"].any(axis=1).sum() * dt),
         "cable_avoidance_time": float(avo["cable_active"].any(axis=(1, 2)).sum() * dt),
         "cables_avoiding": (np.flatnonzero(avo["cable_active"].any(axis=(0, 1))) + 1).tolist(),
+    }
+
+
+def _wrench_infeasible(t, residual):
+    """Samples where no tensions within the limits gave the commanded wrench."""
+    rows = np.flatnonzero(residual > 0.0)
+    if rows.size == 0:
+        return {"samples": 0, "first_time": None, "max_residual": 0.0}
+    return {
+        "samples": int(rows.size),
+        "first_time": float(t[rows[0]]),
+        "max_residual": float(residual.max()),
+    }
+
+
+def _outside_limits(t, T, robot):
+    """Samples where a plant tension left ``[t_min, t_max]`` (slack counts separately)."""
+    tol = 1e-9 * np.maximum(1.0, np.abs(T))
+    out = (T < robot.t_min - tol) | (T > robot.t_max + tol)
+    rows = np.flatnonzero(out.any(axis=1))
+    if rows.size == 0:
+        return {"samples": 0, "first_time": None, "cables": []}
+    return {
+        "samples": int(rows.size),
+        "first_time": float(t[rows[0]]),
+        "cables": (np.flatnonzero(out.any(axis=0)) + 1).tolist(),
     }
 
 

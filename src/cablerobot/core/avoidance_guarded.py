@@ -251,7 +251,7 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
         u[k] += a * dirn[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec):
     """Fill row ``q`` of a :class:`Threats`."""
     for k in range(3):
@@ -266,7 +266,7 @@ def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec):
     thr.depth[q] = rho - dist
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstacles, avoid,
                        geometry, work):  # fmt: skip
     """The guarded law's combined input into ``work.u`` (see the module docstring).

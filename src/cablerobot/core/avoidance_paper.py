@@ -130,7 +130,7 @@ def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min):
     return np.array([f * V3c[0], f * V3c[1], f * V3c[2]]), True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, geometry, work):
     """The paper's combined input, Eq. (11) with Eq. (17)'s gains, into ``work.u``.
 

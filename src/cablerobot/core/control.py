@@ -13,6 +13,7 @@ from .dynamics import generalized_force, solve_mass_matrix
 from .kinematics import cable_state
 from .linalg import lower_bounded_lsq, matvec, solve
 from .motors import drum_speeds, motor_torques
+from .tension_distribution import METHOD_EXACT, distribute
 
 #: weight of a crossed limit in :func:`tension_feasible_command`, against 1 for the command
 #: (10 to 100 give the same campaign rate; 1e4, a near-hard limit, lets the give-way run the
@@ -74,7 +75,7 @@ def add_regulator_input(X, Xd, p_goal, X_goal, K, scale, out):
 
 
 @njit(cache=True)
-def feedback_linearization(X, Xd, v, model_hat):
+def feedback_linearization(X, Xd, v, model_hat, dist):
     """Cable tensions and motor torques that realise ``Ẍ = v`` in the model, Eq. (6).
 
     Parameters
@@ -85,35 +86,47 @@ def feedback_linearization(X, Xd, v, model_hat):
         Wanted pose acceleration ``Ẍ_d + u*``.
     model_hat : Model
         The controller's model (its mass may differ from the plant's).
+    dist : Distribution
+        How the wrench is shared among the cables
+        (:mod:`cablerobot.core.tension_distribution`): ``METHOD_EXACT`` is the paper's
+        ``T = −S_J⁻ᵀ(…)`` (n = 6); the other methods keep the model's tension limits.
 
     Returns
     -------
-    T : ndarray, shape (6,)
-        Commanded tensions ``T = −S_J⁻ᵀ(D̂ v + Ĉ + ĝ̂)`` [N] (the printed minus sign of Eq. (2)
-        is restored; see the notes).
-    tau : ndarray, shape (6,)
+    T : ndarray, shape (n,)
+        Commanded tensions with ``S_Jᵀ T = −(D̂ v + Ĉ + ĝ̂)`` [N] (the printed minus sign of
+        Eq. (2) is restored; see the notes).
+    tau : ndarray, shape (n,)
         Motor torques ``τ = r T + Ĵ β̈ + Ĉ_v β̇`` with ``β̈ = −(S_J v + Ṡ_J Ẋ)/r``,
         ``β̇ = −S_J Ẋ / r`` [N·m].
     ok : bool
         False if ``S_J`` is singular at ``X``.
+    residual : float
+        0 where the wrench is produced; otherwise the wrench error ``‖S_Jᵀ T + w‖`` of the
+        nearest feasible wrench the tensions produce instead (``wrench infeasible``).
     """
     _, S, bias = cable_state(X, Xd, model_hat.anchors, model_hat.attachments)
-    return feedback_linearization_given(X, Xd, v, model_hat, S, bias)
+    return feedback_linearization_given(X, Xd, v, model_hat, dist, S, bias)
 
 
-@njit(cache=True)
-def feedback_linearization_given(X, Xd, v, model_hat, S, bias):
+@njit(cache=True, inline="always")
+def feedback_linearization_given(X, Xd, v, model_hat, dist, S, bias):
     """:func:`feedback_linearization` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
     r = model_hat.drum_radius
     w = generalized_force(X, Xd, v, model_hat)
-    T, ok = solve(S.T.copy(), -w)
+    if dist.method == METHOD_EXACT:
+        T, ok = solve(S.T.copy(), -w)
+        residual = 0.0
+    else:
+        T, residual, ok = distribute(S.T.copy(), -w, model_hat.t_min, model_hat.t_max, dist)
     betad = drum_speeds(matvec(S, Xd), r)
     betadd = drum_speeds(matvec(S, v) + bias, r)
-    return T, motor_torques(T, betadd, betad, r, model_hat.drum_inertia, model_hat.viscous), ok
+    tau = motor_torques(T, betadd, betad, r, model_hat.drum_inertia, model_hat.viscous)
+    return T, tau, ok, residual
 
 
 @njit(cache=True)
-def tension_feasible_command(X, Xd, u, model_hat, floor, W, E, bound, n_bound):
+def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bound):
     """The command nearest to ``u`` whose commanded tensions all stay at or above ``floor``.
 
     Commanded tensions are affine in the commanded acceleration (Eq. (6)):
@@ -139,6 +152,8 @@ def tension_feasible_command(X, Xd, u, model_hat, floor, W, E, bound, n_bound):
         Wanted pose acceleration [m/s², rad/s²].
     model_hat : Model
         The controller's model.
+    dist : Distribution
+        Tension distribution (see :func:`feedback_linearization`).
     floor : float
         Smallest commanded tension [N].
     W : ndarray, shape (6, 6)
@@ -157,23 +172,27 @@ def tension_feasible_command(X, Xd, u, model_hat, floor, W, E, bound, n_bound):
         True if ``u`` had to give way.
     ok : bool
         False if ``S_J`` or ``D̂`` is singular.
+    residual : float
+        Wrench error of the returned command's tensions (see :func:`feedback_linearization`).
     """
     _, S, bias = cable_state(X, Xd, model_hat.anchors, model_hat.attachments)
-    return tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bound, S, bias)
+    return tension_feasible_command_given(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bound,
+                                          S, bias)  # fmt: skip
 
 
 @njit(cache=True)
-def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bound, S, bias):
+def tension_feasible_command_given(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bound, S,
+                                   bias):  # fmt: skip
     """:func:`tension_feasible_command` with ``S_J`` and ``Ṡ_J Ẋ`` already computed."""
-    T_u, tau_u, ok = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
+    T_u, tau_u, ok, res_u = feedback_linearization_given(X, Xd, u, model_hat, dist, S, bias)
     if not ok or T_u.min() >= floor:
-        return u, T_u, tau_u, False, ok
+        return u, T_u, tau_u, False, ok, res_u
     n = T_u.shape[0]
     N = np.empty((6, n))  # v(T) = u + N (T − T_u), N = −D̂⁻¹ S_Jᵀ
     for i in range(n):
         col, okm = solve_mass_matrix(X, model_hat.mass, model_hat.inertia, -S[i, :].copy())
         if not okm:
-            return u, T_u, tau_u, False, False
+            return u, T_u, tau_u, False, False, res_u
         N[:, i] = col
     H0 = np.zeros((n, n))
     for a in range(n):
@@ -181,6 +200,14 @@ def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bo
             for k in range(6):
                 for q in range(6):
                     H0[a, b] += N[k, a] * W[k, q] * N[q, b]
+    if n > 6:
+        # redundant cables: many tension vectors give one command; a vanishing pull to T_u
+        # makes the minimiser unique (H0 alone has rank 6)
+        tr = 0.0
+        for a in range(n):
+            tr += H0[a, a]
+        for a in range(n):
+            H0[a, a] += 1e-9 * tr / n
     G = np.zeros((n_bound, n))  # row j: how the tensions move E_j v
     for j in range(n_bound):
         for a in range(n):
@@ -205,7 +232,7 @@ def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bo
                         H[a, b] += PENALTY_WEIGHT * G[j, a] * G[j, b]
         d0, okh = solve(H, f)
         if not okh:
-            return u, T_u, tau_u, False, False
+            return u, T_u, tau_u, False, False, res_u
         d, _ = lower_bounded_lsq(H, d0, lb)  # feasible even where not converged
         v = u + matvec(N, d)
         changed_set = False
@@ -219,5 +246,5 @@ def tension_feasible_command_given(X, Xd, u, model_hat, floor, W, E, bound, n_bo
                 changed_set = True
         if not changed_set:
             break
-    T2, tau2, ok2 = feedback_linearization_given(X, Xd, v, model_hat, S, bias)
-    return v, T2, tau2, True, ok2
+    T2, tau2, ok2, res2 = feedback_linearization_given(X, Xd, v, model_hat, dist, S, bias)
+    return v, T2, tau2, True, ok2, res2

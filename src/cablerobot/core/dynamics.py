@@ -80,7 +80,7 @@ def gravity_vector(mass, gravity):
     return gh
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve_mass_matrix(X, mass, inertia, rhs):
     """Solve ``D Ẍ = rhs`` using the block structure of ``D``; returns ``Ẍ, ok``."""
     out = np.empty(6)
@@ -115,7 +115,7 @@ def forward_dynamics(X, Xd, T, model):
     return forward_dynamics_given(X, Xd, T, model, S)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def forward_dynamics_given(X, Xd, T, model, S):
     """:func:`forward_dynamics` with the Jacobian ``S`` at ``X`` already computed."""
     mass, inertia, gravity = model.mass, model.inertia, model.gravity
@@ -123,7 +123,7 @@ def forward_dynamics_given(X, Xd, T, model, S):
     return solve_mass_matrix(X, mass, inertia, rhs)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def generalized_force(X, Xd, Xdd, model):
     """Generalised force the cables must supply, ``w = D Ẍ + C + ĝ``, so that ``S_Jᵀ T = −w``."""
     mass, inertia, gravity = model.mass, model.inertia, model.gravity

@@ -44,7 +44,7 @@ STATUS_COLLISION = 6
 PITCH_STOP = np.pi / 2 - 1e-3
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def plant_response(X, Xd, command, model, plant_kind):
     """Acceleration and cable tensions of the chosen plant under a held command.
 
@@ -68,7 +68,7 @@ def plant_response(X, Xd, command, model, plant_kind):
     return plant_response_given(X, Xd, command, model, plant_kind, S, bias)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def plant_response_given(X, Xd, command, model, plant_kind, S, bias):
     """:func:`plant_response` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
     if plant_kind == PLANT_TENSION:
@@ -77,7 +77,7 @@ def plant_response_given(X, Xd, command, model, plant_kind, S, bias):
     return plant_acceleration_given(X, Xd, command, model, S, bias)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rk4_step(X, Xd, a1, cmd, dt, model, kind):
     """One RK4 step of ``(X, Ẋ)`` under a held command, given the first stage's acceleration.
 
@@ -132,6 +132,7 @@ class Logs(NamedTuple):
     ee_active: np.ndarray  #: (k, m) 1.0 where the end-effector term acted
     cable_active: np.ndarray  #: (k, m, n) 1.0 where a cable term acted
     setpoints: np.ndarray  #: (k, m, 3) temporary set points (NaN when inactive) [m]
+    wrench_residual: np.ndarray  #: (k,) ‖S_Jᵀ T_cmd + w‖ where the wrench was infeasible, else 0
 
 
 @njit(cache=True)
@@ -141,11 +142,11 @@ def log_buffers(n_rows, n, m):
                 np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, n)),
                 np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, m)),
                 np.empty((n_rows, m, n)), np.zeros((n_rows, m)), np.zeros((n_rows, m, n)),
-                np.full((n_rows, m, 3), np.nan))  # fmt: skip
+                np.full((n_rows, m, 3), np.nan), np.zeros(n_rows))  # fmt: skip
 
 
 @njit(cache=True)
-def run_closed_loop(X0, Xd0, plant, model_hat, X_goal, K, obstacles, avoid, loop):
+def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop):
     """Simulate the regulated robot from ``(X0, Ẋ0)`` for ``loop.n_steps`` steps.
 
     Parameters
@@ -157,6 +158,9 @@ def run_closed_loop(X0, Xd0, plant, model_hat, X_goal, K, obstacles, avoid, loop
         the geometry (anchors, attachments); masses and drum parameters may differ. The
         Jacobian at each sample is computed once and serves the controller, the plant and the
         log.
+    dist : Distribution
+        How the controller shares the wrench among the cables
+        (:mod:`cablerobot.core.tension_distribution`).
     X_goal : ndarray, shape (6,)
         Set point.
     K : ndarray, shape (6, 12)
@@ -191,6 +195,7 @@ def run_closed_loop(X0, Xd0, plant, model_hat, X_goal, K, obstacles, avoid, loop
     Xd = Xd0.copy()
     tau = np.zeros(n)
     Tc = np.zeros(n)
+    residual = 0.0
     status = STATUS_OK
     k = 0
     while True:
@@ -205,12 +210,13 @@ def run_closed_loop(X0, Xd0, plant, model_hat, X_goal, K, obstacles, avoid, loop
             u = work.u
             if avoid.law == LAW_GUARDED and near:
                 # near an obstacle the guarded law never asks a cable to push (below the floor)
-                u, Tc, tau, _, okc = tension_feasible_command_given(
-                    X, Xd, u, model_hat, avoid.tension_floor, work.metric, work.limits,
+                u, Tc, tau, _, okc, residual = tension_feasible_command_given(
+                    X, Xd, u, model_hat, dist, avoid.tension_floor, work.metric, work.limits,
                     work.bounds, n_bound, S, bias,
                 )  # fmt: skip
             else:
-                Tc, tau, okc = feedback_linearization_given(X, Xd, u, model_hat, S, bias)
+                Tc, tau, okc, residual = feedback_linearization_given(X, Xd, u, model_hat, dist,
+                                                                      S, bias)  # fmt: skip
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
         if status == STATUS_OK and not (_all_finite(tau) and _all_finite(Tc)):
@@ -244,6 +250,7 @@ def run_closed_loop(X0, Xd0, plant, model_hat, X_goal, K, obstacles, avoid, loop
         logs.ee_active[k] = work.ee_active
         logs.cable_active[k] = work.cable_active
         logs.setpoints[k] = work.setpoints
+        logs.wrench_residual[k] = residual
         if loop.stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
             status = STATUS_COLLISION
             break

@@ -102,29 +102,8 @@ def cross(a, b):
 
 @njit(cache=True)
 def lower_bounded_lsq(H, x0, lb):
-    """Minimise ``(x − x₀)ᵀ H (x − x₀)`` subject to ``x ≥ lb``, by a primal active-set method.
-
-    ``H`` must be symmetric positive definite. The method starts from the feasible point
-    ``max(x₀, lb)``, solves the unconstrained problem over the free variables, steps as far as
-    the bounds allow (fixing the blocking variable) and frees the fixed variable whose
-    multiplier ``(H (x − x₀))_i`` is most negative, until the KKT conditions hold. For ``n``
-    variables it ends in finitely many steps (at most ``4n`` here, then it returns its
-    current feasible point with ``ok = False``).
-
-    Parameters
-    ----------
-    H : ndarray, shape (n, n)
-    x0 : ndarray, shape (n,)
-        Unconstrained minimiser.
-    lb : ndarray, shape (n,)
-        Lower bounds.
-
-    Returns
-    -------
-    x : ndarray, shape (n,)
-        The constrained minimiser (always feasible).
-    ok : bool
-        False if a reduced system was singular or the iteration limit was reached.
+    """Minimise ``(x − x₀)ᵀ H (x − x₀)`` subject to ``x ≥ lb`` (:func:`box_lsq` with no upper
+    bounds).
 
     Examples
     --------
@@ -133,12 +112,52 @@ def lower_bounded_lsq(H, x0, lb):
     >>> x.tolist(), ok
     ([0.0, 2.0], True)
     """
+    return box_lsq(H, x0, lb, np.full(x0.shape[0], np.inf))
+
+
+@njit(cache=True)
+def box_lsq(H, x0, lb, ub):
+    """Minimise ``(x − x₀)ᵀ H (x − x₀)`` subject to ``lb ≤ x ≤ ub``, by a primal active-set method.
+
+    ``H`` must be symmetric positive definite. The method starts from the feasible point
+    ``x₀`` clipped to the bounds, solves the unconstrained problem over the free variables,
+    steps as far as the bounds allow (fixing the blocking variable at its bound) and frees the
+    fixed variable whose multiplier has the wrong sign (most negative ``(H (x − x₀))_i`` at a
+    lower bound, most positive at an upper one), until the KKT conditions hold. For ``n``
+    variables it ends in finitely many steps (at most ``4n`` here, then it returns its
+    current feasible point with ``ok = False``).
+
+    Parameters
+    ----------
+    H : ndarray, shape (n, n)
+    x0 : ndarray, shape (n,)
+        Unconstrained minimiser.
+    lb, ub : ndarray, shape (n,)
+        Bounds (``±inf`` for none), ``lb ≤ ub``.
+
+    Returns
+    -------
+    x : ndarray, shape (n,)
+        The constrained minimiser (always within the bounds).
+    ok : bool
+        False if a reduced system was singular or the iteration limit was reached.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, ok = box_lsq(np.eye(2), np.array([-1.0, 2.0]), np.zeros(2), np.ones(2))
+    >>> x.tolist(), ok
+    ([0.0, 1.0], True)
+    """
     n = x0.shape[0]
     x = np.empty(n)
     fixed = np.zeros(n, np.bool_)
     for i in range(n):
         if x0[i] < lb[i]:
             x[i] = lb[i]
+            fixed[i] = True
+        elif x0[i] > ub[i]:
+            x[i] = ub[i]
             fixed[i] = True
         else:
             x[i] = x0[i]
@@ -166,8 +185,10 @@ def lower_bounded_lsq(H, x0, lb):
             worst = -1
             mu = -1e-12 * (1.0 + np.abs(g).max())
             for i in range(n):
-                if fixed[i] and g[i] < mu:
-                    mu = g[i]
+                # the multiplier of a bound: g at a lower bound, −g at an upper one, must be ≥ 0
+                gi = g[i] if x[i] == lb[i] else -g[i]
+                if fixed[i] and gi < mu:
+                    mu = gi
                     worst = i
             if worst < 0:
                 return x, True
@@ -181,9 +202,14 @@ def lower_bounded_lsq(H, x0, lb):
                 if a < alpha:
                     alpha = a
                     block = i
+            elif not fixed[i] and p[i] > 0.0:
+                a = (ub[i] - x[i]) / p[i]
+                if a < alpha:
+                    alpha = a
+                    block = i
         for i in range(n):
             x[i] += alpha * p[i]
         if block >= 0:
-            x[block] = lb[block]
+            x[block] = lb[block] if p[block] < 0.0 else ub[block]
             fixed[block] = True
     return x, False

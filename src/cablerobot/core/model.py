@@ -26,3 +26,5 @@ class Model(NamedTuple):
     drum_radius: np.ndarray  #: (n,) r_i [m]
     drum_inertia: np.ndarray  #: (n,) J_i, drum and rotor about the drum axis [kg·m²]
     viscous: np.ndarray  #: (n,) C_v,i, viscous friction of drum and motor [N·m·s/rad]
+    t_min: np.ndarray  #: (n,) lowest tension the tension distribution may command [N]
+    t_max: np.ndarray  #: (n,) highest tension the tension distribution may command [N]

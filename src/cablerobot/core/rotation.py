@@ -98,3 +98,29 @@ def euler_rate_matrix_dot(o, od):
     Pd[2, 1] = -cps * dps
     Pd[2, 2] = -sps * cth * dps - cps * sth * dth
     return Pd
+
+
+@njit(cache=True)
+def euler_from_matrix(R):
+    """Euler angles ``[ψ, θ, φ]`` of a rotation matrix, ``R = Rz(φ) Ry(θ) Rx(ψ)``.
+
+    Each angle lies in (−π, π], θ in [−π/2, π/2]; at θ = ±π/2 (the Euler-rate singularity)
+    ψ is set to 0 and φ takes the whole rotation about z.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> o = np.array([0.1, -0.2, 0.3])
+    >>> np.round(euler_from_matrix(rotation_matrix(o)), 12).tolist()
+    [0.1, -0.2, 0.3]
+    """
+    s = -R[2, 0]
+    s = min(1.0, max(-1.0, s))
+    theta = np.arcsin(s)
+    if abs(s) < 1.0 - 1e-12:
+        psi = np.arctan2(R[2, 1], R[2, 2])
+        phi = np.arctan2(R[1, 0], R[0, 0])
+    else:
+        psi = 0.0
+        phi = np.arctan2(-R[0, 1], R[1, 1])
+    return np.array([psi, theta, phi])

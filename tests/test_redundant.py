@@ -1,0 +1,209 @@
+"""Robots other than ICaSbot: 6, 7 and 8 cables, tension limits, CASPR files, bad input."""
+
+import numpy as np
+import pytest
+
+import cablerobot as cr
+from cablerobot.caspr_file import caspr_rotation, pose_from_caspr
+from cablerobot.core.rotation import rotation_matrix
+from cablerobot.robot import Robot
+
+DATA = __import__("pathlib").Path(__file__).parent / "data" / "caspr"
+PRESETS = ("cogiro", "ipanema1", "robocrane")
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {name: cr.simulate(cr.load_scenario(f"{name}-regulation")) for name in PRESETS}
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_bundled_robot_regulates_within_its_tension_limits(runs, name):
+    r = runs[name]
+    robot = cr.load_robot(name)
+    assert r.summary["status"] == "ok"
+    assert r.summary["final_position_error_norm"] < 1e-3
+    for T in (r.tensions, r.tensions_cmd):
+        assert np.all(T >= robot.t_min - 1e-9) and np.all(T <= robot.t_max + 1e-9)
+    assert r.summary["wrench_infeasible"]["samples"] == 0
+    assert r.tensions.shape[1] == robot.n_cables
+
+
+@pytest.mark.parametrize("name", ("cogiro", "ipanema1"))
+def test_redundant_robot_on_the_mujoco_plant(name):
+    from cablerobot import mujoco_validation as mv
+
+    sc = cr.load_scenario(f"{name}-regulation")
+    _, X, _, T = mv.simulate(sc)
+    assert np.linalg.norm(X[-1, :3] - sc.goal[:3]) < 1e-3
+    assert np.all(T >= sc.robot.t_min - 1e-9) and np.all(T <= sc.robot.t_max + 1e-9)
+
+
+def test_seven_cables_regulate():
+    base = cr.load_robot("ipanema1")
+    keep = [0, 1, 2, 3, 4, 5, 6]
+    robot = base.with_changes(
+        anchors=base.anchors[keep], attachments=base.attachments[keep],
+        drum_radius=base.drum_radius[keep], drum_inertia=base.drum_inertia[keep],
+        viscous_friction=base.viscous_friction[keep], stall_torque=base.stall_torque[keep],
+        no_load_speed=base.no_load_speed[keep], t_min=base.t_min[keep], t_max=base.t_max[keep],
+    )  # fmt: skip
+    sc = cr.load_scenario("ipanema1-regulation").with_changes(robot=robot)
+    r = cr.simulate(sc)
+    assert r.tensions.shape[1] == 7
+    assert r.summary["final_position_error_norm"] < 1e-3
+    assert r.tensions_cmd.min() >= -1e-9 and r.tensions_cmd.max() <= 720 + 1e-9
+
+
+def test_fewer_than_six_cables_is_refused_with_the_reason():
+    base = cr.load_robot("ipanema1")
+    keep = [0, 1, 2, 3]
+    robot = base.with_changes(
+        anchors=base.anchors[keep], attachments=base.attachments[keep],
+        drum_radius=base.drum_radius[keep], drum_inertia=base.drum_inertia[keep],
+        viscous_friction=base.viscous_friction[keep], stall_torque=base.stall_torque[keep],
+        no_load_speed=base.no_load_speed[keep], t_min=0.0, t_max=720.0,
+    )  # fmt: skip
+    with pytest.raises(
+        cr.ControllerError, match=r"4 cables give S_J rank 4 < 6.*cannot control 2 DOF"
+    ):
+        cr.load_scenario("ipanema1-regulation").with_changes(robot=robot)
+
+
+# -- CASPR files ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("folder", "preset"), [("CoGiRo", "cogiro"), ("IPAnema_1", "ipanema1")])
+def test_caspr_model_reads_as_the_preset(folder, preset):
+    xml = cr.load_robot(DATA / folder / f"{folder}_cables.xml")
+    toml = cr.load_robot(preset)
+    for key in ("anchors", "attachments", "inertia", "gravity", "home_pose", "t_min", "t_max",
+                "com_offset"):  # fmt: skip
+        np.testing.assert_allclose(getattr(xml, key), getattr(toml, key), atol=1e-12, err_msg=key)
+    assert xml.mass == toml.mass
+    X = toml.home_pose + np.array([0.1, -0.05, 0.1, 0.05, -0.03, 0.1])
+    np.testing.assert_allclose(xml.cable_lengths(X), toml.cable_lengths(X), atol=1e-12)
+
+
+def test_caspr_pose_maps_euler_xyz_to_our_zyx():
+    rng = np.random.default_rng(4)
+    com = np.array([-0.034, -0.013, 0.264])
+    for _ in range(20):
+        q = np.r_[rng.normal(size=3), rng.uniform(-1.2, 1.2, 3)]
+        X = pose_from_caspr(q, com)
+        R = caspr_rotation(*q[3:])
+        np.testing.assert_allclose(rotation_matrix(X[3:]), R, atol=1e-12)
+        np.testing.assert_allclose(X[:3], q[:3] + R @ com, atol=1e-12)
+        # a cable attachment given in CASPR's joint frame lands where CASPR puts it
+        b_joint = np.array([0.5032, -0.4928, 0.0])
+        np.testing.assert_allclose(X[:3] + rotation_matrix(X[3:]) @ (b_joint - com),
+                                   q[:3] + R @ b_joint, atol=1e-12)  # fmt: skip
+
+
+def test_caspr_file_with_a_missing_cable_end_is_an_error(tmp_path):
+    text = (DATA / "CoGiRo" / "CoGiRo_cables.xml").read_text()
+    cut = text.replace("<link>1</link>", "<link>0</link>", 1)
+    (tmp_path / "Bad_cables.xml").write_text(cut)
+    (tmp_path / "Bad_bodies.xml").write_text((DATA / "CoGiRo" / "CoGiRo_bodies.xml").read_text())
+    with pytest.raises(cr.ConfigError, match=r"Bad_cables.xml: cable 1 .*one on link 1"):
+        cr.load_robot(tmp_path / "Bad_cables.xml")
+    (tmp_path / "Bad_bodies.xml").unlink()
+    with pytest.raises(cr.ConfigError, match=r"needs Bad_bodies\.xml"):
+        cr.load_robot(tmp_path / "Bad_cables.xml")
+
+
+# -- tension limits: bad input -------------------------------------------------------------
+
+
+def _robot_file(tmp_path, extra):
+    text = cr.presets.resolve("ipanema1", "robots").read_text()
+    text = text.replace("t_min = 0", "# t_min").replace("t_max = 720", "# t_max")
+    text = text.replace("[drums]", extra + "\n[drums]")
+    p = tmp_path / "robot.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ("t_min = 10.0\nt_max = 5.0", r"t_min: 10 N is above t_max 5 N for cable 1"),
+        ("t_min = -1.0", r"t_min: must be finite and non-negative"),
+        ("t_min = [0, 0, 0]", r"t_min: expected one number or 8"),
+        ("t_max = true", r"t_max: expected numbers"),
+    ],
+)
+def test_bad_tension_limits_name_the_field(tmp_path, extra, message):
+    with pytest.raises(cr.ConfigError, match=message):
+        cr.load_robot(_robot_file(tmp_path, extra))
+
+
+def test_limits_that_make_the_goal_statically_infeasible(tmp_path):
+    robot = cr.load_robot(_robot_file(tmp_path, "t_min = 0.0\nt_max = 50.0"))
+    with pytest.raises(cr.PoseError, match=r"start: statically infeasible: .*wrench infeasible"):
+        cr.load_scenario("ipanema1-regulation").with_changes(robot=robot)
+
+
+def test_six_cable_limits_are_checked_at_the_start():
+    base = cr.load_robot("robocrane")
+    robot = base.with_changes(t_min=5.0)  # the static tensions are about 3.8 N
+    with pytest.raises(cr.PoseError, match=r"outside its limits \[5, 1000\] N"):
+        cr.load_scenario("robocrane-regulation").with_changes(robot=robot)
+
+
+def test_exact_distribution_needs_six_cables():
+    with pytest.raises(cr.ConfigError, match="'exact' inverts S_J and needs 6 cables"):
+        cr.load_scenario("cogiro-regulation").with_changes(tension_distribution="exact")
+
+
+def test_robot_constructor_checks_limit_shapes():
+    r = cr.load_robot("icasbot")
+    with pytest.raises(cr.ConfigError, match=r"t_max: expected shape \(6,\)"):
+        Robot(**{**{k: getattr(r, k) for k in r.__dataclass_fields__}, "t_max": [1.0, 2.0]})
+
+
+# -- workspace -----------------------------------------------------------------------------
+
+
+def test_tension_margin_of_a_six_cable_robot_is_the_static_tensions_distance():
+    from cablerobot.workspace import tension_margin
+
+    robot = cr.load_robot("robocrane")
+    X = robot.home_pose + np.array([0.2, -0.1, 0.1, 0, 0, 0])
+    T = robot.static_tensions(X)  # unique for six cables
+    expected = np.min(np.minimum(T - robot.t_min, robot.t_max - T))
+    assert tension_margin(robot, X) == pytest.approx(expected, rel=1e-9)
+
+
+def test_tension_margin_sign_tells_feasibility():
+    from scipy.optimize import linprog
+
+    from cablerobot.workspace import grid_poses, wrench_feasible_workspace
+
+    robot = cr.load_robot("ipanema1")
+    poses = grid_poses(robot, np.linspace(-1.5, 1.5, 4), [0.0, 1.2], [0.2, 1.0, 1.8])
+    wmap = wrench_feasible_workspace(robot, poses, payload=5.0, n_workers=1)
+    for X, ok in zip(wmap.poses, wmap.feasible, strict=True):
+        S = robot.jacobian(X)
+        lp = linprog(
+            np.zeros(8),
+            A_eq=S.T,
+            b_eq=-robot.gravity_force(5.0),
+            bounds=list(zip(robot.t_min, robot.t_max, strict=True)),
+            method="highs",
+        )
+        assert ok == (lp.status == 0)
+    assert 0 < wmap.feasible.sum() < len(poses)
+
+
+def test_workspace_command_writes_its_files(tmp_path):
+    from cablerobot.cli import main
+
+    out = tmp_path / "ws"
+    argv = ["workspace", "ipanema1", "--grid", "3", "3", "2", "--workers", "1", "--out", str(out)]
+    assert main(argv) == 0
+    lines = (out / "workspace.csv").read_text().splitlines()
+    assert lines[0] == "x,y,z,psi,theta,phi,feasible,margin" and len(lines) == 19
+    for name in ("workspace.png", "workspace_3d.png"):
+        assert (out / name).stat().st_size > 5000
+    assert main(["workspace", "ipanema1", "--grid", "0", "3", "2", "--out", str(out)]) == 2
