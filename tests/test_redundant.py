@@ -207,3 +207,42 @@ def test_workspace_command_writes_its_files(tmp_path):
     for name in ("workspace.png", "workspace_3d.png"):
         assert (out / name).stat().st_size > 5000
     assert main(["workspace", "ipanema1", "--grid", "0", "3", "2", "--out", str(out)]) == 2
+
+
+def test_avoidance_runs_on_an_eight_cable_robot():
+    from cablerobot.obstacles import AvoidanceSettings, Obstacle
+
+    sc = cr.load_scenario("ipanema1-regulation")
+    mid = 0.5 * (sc.start[:3] + sc.goal[:3]) + np.array([0.0, 0.0, 0.01])
+    sc = sc.with_changes(
+        obstacles=(Obstacle.static(mid, 0.02),),
+        avoidance=AvoidanceSettings(0.15, 1.0, cr.LQRSettings(10.0, 1.0, 1.0), margin=0.02),
+    )
+    off = cr.simulate(sc, avoidance=False, warn=False).summary
+    on = cr.simulate(sc, warn=False)
+    assert off["obstacles"]["collided"]
+    assert not on.summary["obstacles"]["collided"]
+    assert on.summary["obstacles"]["min_clearance"] > 0.015
+    assert on.tensions.shape[1] == 8
+    assert on.tensions.min() >= -1e-9 and on.tensions.max() <= 720 + 1e-9
+
+
+def test_dlcc_of_a_redundant_robot_names_the_wrench_limit():
+    from cablerobot.dlcc import dlcc
+
+    sc = cr.load_scenario("ipanema1-regulation").with_changes(duration=3.0)
+    res = dlcc(sc, resolution=0.5, max_payload=200.0, step=20.0, n_workers=1)
+    assert 0 < res.dlcc < 200.0
+    # measured: the wrench becomes infeasible within [0, 720] N at 22.8 kg (t = 2.79 s)
+    assert res.binding.constraint == "wrench"
+    # just above the DLCC some constraint fails; just below, every one holds
+    assert res.lower.feasible and not res.upper.feasible
+    assert res.upper.payload - res.lower.payload <= 0.5
+
+
+def test_a_payload_the_limits_cannot_hold_at_rest_is_a_static_violation():
+    from cablerobot.dlcc import evaluate
+
+    e = evaluate(cr.load_scenario("ipanema1-regulation"), 100.0)
+    assert not e.feasible and e.violations[0].constraint == "static"
+    assert "statically infeasible" in e.violations[0].detail

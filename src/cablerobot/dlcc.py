@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ConfigError, PoseError
 from .parallel import pmap
 from .simulation import simulate, torque_share
 
@@ -161,8 +161,19 @@ class Evaluation:
 
 
 def evaluate(scenario, payload, accuracy=R_E):
-    """Simulate ``scenario`` with ``payload`` [kg] and check every constraint."""
-    r = simulate(scenario, payload=payload, warn=False)
+    """Simulate ``scenario`` with ``payload`` [kg] and check every constraint.
+
+    A payload that the tension limits cannot hold at rest at the start or the goal is a
+    violation of the ``static`` constraint (no run is made).
+    """
+    try:
+        r = simulate(scenario, payload=payload, warn=False)
+    except PoseError as exc:
+        if "statically infeasible" not in str(exc):
+            raise
+        v = Violation("static", None, 0.0, float(payload), str(exc))
+        margins = {"torque": None, "tension": None, "accuracy": None, "clearance": None}
+        return Evaluation(float(payload), False, (v,), margins)
     v, m = check_constraints(scenario, r, accuracy)
     return Evaluation(float(payload), not v, tuple(v), m)
 
