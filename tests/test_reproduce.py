@@ -18,7 +18,9 @@ def report(tmp_path_factory):
 
 def test_files_are_written(report):
     for name in ("report.md", "report.html", "reproduce.json", "fig4_left_pose.png",
-                 "fig4_right_motor_torques.png", "fig5_velocity_acceleration.png"):  # fmt: skip
+                 "fig4_right_motor_torques.png", "fig5_velocity_acceleration.png",
+                 "fig16_sec5_pose.png", "fig17_sec5_tensions_speeds.png",
+                 "fig18_sec5_paths_obstacle.png", "fig20_sec5_obstacle.png"):  # fmt: skip
         assert (report / name).stat().st_size > 500, name
 
 
@@ -33,7 +35,14 @@ def test_table_structure_and_values(report):
     fp = rows["final point x, y, z (Q_z = 50)"]
     assert fp["verdict"] == REPRODUCED and abs(fp["value"][2] - 0.1132) < 1e-3
     assert rows["acceleration at start / end (Q_z = 50)"]["verdict"] == DIFFERS
-    assert data["cases"][1]["rows"][0]["verdict"] == NOT_COMPARABLE
+    sec5 = {r["quantity"]: r for r in data["cases"][1]["rows"]}
+    bypass = sec5["obstacle bypassed in the experiment (Fig. 18–19)"]
+    assert bypass["verdict"] == REPRODUCED
+    off, on = bypass["value"]
+    assert off < 0 < on  # the rule of the verdict, checked against the numbers it reports
+    lag = sec5["the experiment lags the simulation (Fig. 16–17: friction and motor inertia)"]
+    assert (lag["verdict"] == REPRODUCED) == (lag["value"] > 0)
+    assert all(r["tolerance"] or r["verdict"] == NOT_COMPARABLE for r in sec5.values())
     assert data["deviations"] and data["counts"][REPRODUCED] >= 4
     md = (report / "report.md").read_text()
     assert "| quantity | paper | cablerobot | difference | verdict | note |" in md

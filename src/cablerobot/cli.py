@@ -424,9 +424,10 @@ def build_parser():
     s = sub.add_parser(
         "reproduce",
         help="rerun every implemented case of the paper and write a report",
-        description="Rerun the paper's cases (Sections 3.1, 3.2, 3.3, 4.1, 4.2; Section 5 is "
-        "listed as not implemented) and write report.md, a self-contained report.html, "
-        "reproduce.json, the figures (named after the paper's) and GIF animations.",
+        description="Rerun the paper's cases (Sections 3.1, 3.2, 3.3, 4.1, 4.2, and Section 5 "
+        "as experiment-like runs of the digital two-rate loop) and write report.md, a "
+        "self-contained report.html, reproduce.json, the figures (named after the paper's) and "
+        "GIF animations.",
     )
     s.add_argument("--out", help="output folder (default runs/reproduce)")
     s.add_argument("--only", help="comma-separated cases: sec31,sec32,sec33,sec41,sec42,sec5")

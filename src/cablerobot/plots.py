@@ -325,3 +325,48 @@ def plot_dlcc_map(starts, values, robot, path, title=None):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_band_pose(runs, band, path, goal=None, title="Pose against time"):
+    """Pose against time for labelled runs, with the min–max band of ``band`` (noise seeds)."""
+    fig, axes = plt.subplots(2, 3, figsize=(11, 5.5), sharex=True)
+    for ax, j in zip(axes.flat, range(6), strict=True):
+        if band:
+            lo = np.min([b.X[:, j] for b in band], axis=0)
+            hi = np.max([b.X[:, j] for b in band], axis=0)
+            ax.fill_between(band[0].t, lo, hi, color="tab:orange", alpha=0.25,
+                            label=f"experiment-like, {len(band)} seeds")  # fmt: skip
+        for label, r in runs:
+            ax.plot(r.t, r.X[:, j], label=label, lw=1.0)
+        if goal is not None:
+            ax.axhline(goal[j], color="k", ls="--", lw=0.8, label="goal")
+        ax.set_ylabel(_POSE_LABELS[j])
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("t [s]")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def plot_tensions_speeds(runs, path, title="Cable tensions and motor speeds"):
+    """Cable tensions (load cells where measured) and drum speeds against time, per run."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.9))
+    styles = ("-", "--", ":")
+    for (label, r), ls in zip(runs, styles, strict=False):
+        T = r.digital["T_meas"] if r.digital else r.tensions
+        n = T.shape[1]
+        colors = plt.cm.tab10(np.arange(n))
+        for i in range(n):
+            a1.plot(r.t, T[:, i], ls=ls, color=colors[i], lw=0.8,
+                    label=f"{label}" if i == 0 else None)  # fmt: skip
+            a2.plot(r.t, r.omega[:, i], ls=ls, color=colors[i], lw=0.8,
+                    label=f"{label}" if i == 0 else None)  # fmt: skip
+    a1.set_ylabel("tension [N] (load cells: experiment-like)")
+    a2.set_ylabel("drum speed β̇ [rad/s]")
+    for ax in (a1, a2):
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, path)

@@ -7,6 +7,7 @@ import numpy as np
 from .core import tension_distribution as td
 from .core.integrator import PLANT_MOTOR, PLANT_TENSION, Loop
 from .core.scene import clearances
+from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import ConfigError, ControllerError, PoseError
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
 from .regulator import LQRSettings, PDSettings
@@ -60,6 +61,12 @@ class Scenario:
         The avoidance controller; None runs the plain regulator past the obstacles.
     stop_on_collision : bool
         End the run at the first non-positive clearance.
+    digital : DigitalSettings, optional
+        Run the experiment-like two-rate loop (paper Section 5) instead of the continuous one:
+        outer and inner periods, with ``sensors`` and ``hardware`` (defaults: modelled sensors
+        and DC motors with rigid cables; see :mod:`cablerobot.digital`).
+    sensors : SensorSettings, optional
+    hardware : HardwareSettings, optional
     tension_distribution : {"auto", "exact", "qp", "closed-form"}
         How the controller shares the wrench of Eq. (6) among the cables
         (:mod:`cablerobot.core.tension_distribution`): ``"exact"`` is the paper's
@@ -88,6 +95,9 @@ class Scenario:
     avoidance: AvoidanceSettings | None = None
     stop_on_collision: bool = False
     tension_distribution: str = "auto"
+    digital: DigitalSettings | None = None
+    sensors: SensorSettings | None = None
+    hardware: HardwareSettings | None = None
     name: str = "scenario"
     title: str = ""
     description: str = field(default="", repr=False)
@@ -129,6 +139,16 @@ class Scenario:
                 f"tension_distribution: must be one of {['auto', *DISTRIBUTIONS]}, "
                 f"got {self.tension_distribution!r}"
             )
+        for key, cls in (("digital", DigitalSettings), ("sensors", SensorSettings),
+                         ("hardware", HardwareSettings)):  # fmt: skip
+            value = getattr(self, key)
+            if value is not None and not isinstance(value, cls):
+                raise ConfigError(f"{key}: expected {cls.__name__}, got {value!r}")
+        if self.digital is not None:
+            set_("sensors", self.sensors or SensorSettings())
+            set_("hardware", self.hardware or HardwareSettings())
+            self.digital.pack(self.robot, self.payload, self.dt)  # the periods fit dt
+            self.sensors.pack(self.dt)
         for label in ("start", "goal"):
             why = controllability(self.robot, getattr(self, label))
             if why is not None:

@@ -39,12 +39,25 @@ Layout (see ``data/scenarios/`` for the bundled paper cases)::
     r = 1.0                               # R_o
     end_effector = true
     cables = true
+    [digital]                             # experiment-like two-rate loop (Section 5), optional
+    outer_period = 0.1                    # feedback linearization + LQR + avoidance [s]
+    inner_period = 0.01                   # motor loop on the encoders [s]
+    bandwidth = 40.0                      # inner loop natural frequency [rad/s]
+    [sensors]                             # with [digital]; see cablerobot.digital.SensorSettings
+    seed = 0
+    camera_noise = 0.001                  # [m]
+    encoder_counts = 600                  # per drum revolution
+    [hardware]                            # with [digital]; see cablerobot.digital.HardwareSettings
+    motor = "dc"                          # or "ideal"
+    cables = "elastic"                    # or "rigid"
+    backlash = 0.01                       # [rad]
     [paper]                               # the paper's reported values, for comparison only
     final_pose = [...]
 """
 
 from pathlib import Path
 
+from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import ConfigError
 from .obstacles import AvoidanceSettings, Obstacle
 from .presets import resolve
@@ -119,6 +132,7 @@ def scenario_from_dict(data, where="scenario", base="."):
     )
     kwargs["obstacles"] = tuple(_obstacle(t, j) for j, t in enumerate(top.tables("obstacle")))
     kwargs["avoidance"] = _avoidance(top)
+    kwargs.update(_digital(top))
     for t in (top, motion, payload, controller, sim):
         t.finish()
     try:
@@ -186,3 +200,30 @@ def _avoidance(top):
         raise t.wrap(exc) from exc
     t.finish()
     return settings if enabled else None
+
+
+#: keys of the experiment-like tables, as the settings classes name them
+_DIGITAL_TABLES = {
+    "digital": DigitalSettings,
+    "sensors": SensorSettings,
+    "hardware": HardwareSettings,
+}
+
+
+def _digital(top):
+    """The ``[digital]``, ``[sensors]`` and ``[hardware]`` tables → settings (keyword arguments)."""
+    out = {}
+    for key, cls in _DIGITAL_TABLES.items():
+        if not top.has(key):
+            continue
+        t = top.table(key)
+        fields = tuple(cls.__dataclass_fields__)
+        t.only(*fields)
+        try:
+            out[key] = cls(**{f: t.get(f) for f in fields if t.has(f)})
+        except ConfigError as exc:
+            raise t.wrap(exc) from exc
+        t.finish()
+    if ("sensors" in out or "hardware" in out) and "digital" not in out:
+        raise ConfigError(f"{top.name('digital')}: [sensors] and [hardware] need a [digital] table")
+    return out

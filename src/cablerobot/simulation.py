@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .core import integrator
+from .core.digital_loop import run_digital_loop
 from .errors import SlackCableWarning
 
 _STATUS = {
@@ -56,6 +57,12 @@ class Result:
         limits; otherwise the wrench error of the nearest feasible wrench commanded instead.
     summary : dict
         See :func:`summarize`.
+    digital : dict
+        Experiment-like runs only (:class:`cablerobot.core.digital_loop.DigitalLogs`):
+        ``X_est``, ``Xd_est`` (k, 6) the state the outer loop used; ``command`` (k, n) duty
+        cycles or torques; ``saturated`` (k, n) 1 where the duty was clipped; ``beta``,
+        ``beta_enc``, ``beta_ref`` (k, n) drum angle, encoder reading and inner reference [rad];
+        ``T_meas`` (k, n) load cells [N].
     avoidance : dict
         Obstacle signals, each with ``k`` rows: ``ee_clearance`` (k, m) and ``cable_clearance``
         (k, m, n) signed clearances [m]; ``ee_active`` (k, m) and ``cable_active`` (k, m, n),
@@ -75,6 +82,7 @@ class Result:
     summary: dict
     avoidance: dict = field(default_factory=dict)
     wrench_residual: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    digital: dict = field(default_factory=dict)
 
     @property
     def ok(self):
@@ -117,10 +125,21 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
     plant = sc.robot.model(sc.payload)
     model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
     K = sc.regulator.gain()
-    status, k_end, logs = integrator.run_closed_loop(
-        sc.start, np.zeros(6), plant, model_hat, sc.distribution(), sc.goal, K,
-        sc.packed_obstacles(), sc.packed_avoidance(avoidance), sc.loop(),
-    )  # fmt: skip
+    dlogs = None
+    if sc.digital is None:
+        status, k_end, logs = integrator.run_closed_loop(
+            sc.start, np.zeros(6), plant, model_hat, sc.distribution(), sc.goal, K,
+            sc.packed_obstacles(), sc.packed_avoidance(avoidance), sc.loop(),
+        )  # fmt: skip
+    else:
+        hw, y0 = sc.hardware.pack(
+            sc.robot, sc.start, sc.robot.static_tensions(sc.start, sc.payload)
+        )
+        status, k_end, logs, dlogs = run_digital_loop(
+            y0, plant, model_hat, sc.distribution(), sc.goal, K, sc.packed_obstacles(),
+            sc.packed_avoidance(avoidance), sc.loop(),
+            sc.digital.pack(sc.robot, sc.payload, sc.dt), sc.sensors.pack(sc.dt), hw,
+        )  # fmt: skip
     m = k_end + 1
     logs = integrator.Logs(*(a[:m].copy() for a in logs))
     LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (logs.X, logs.Xd, logs.Xdd, logs.q, logs.T, logs.T_cmd,
@@ -141,7 +160,11 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
             SlackCableWarning,
             stacklevel=2,
         )
-    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary, avo, logs.wrench_residual)
+    digital = {} if dlogs is None else {k: v[:m].copy() for k, v in dlogs._asdict().items()}
+    if digital:
+        summary["digital"] = summarize_digital(sc, t, digital, LT)
+    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary, avo, logs.wrench_residual,
+                  digital)  # fmt: skip
 
 
 def summarize_obstacles(sc, t, avo, avoidance_on):
@@ -178,6 +201,23 @@ def summarize_obstacles(sc, t, avo, avoidance_on):
         "ee_avoidance_time": float(avo["ee_active"].any(axis=1).sum() * dt),
         "cable_avoidance_time": float(avo["cable_active"].any(axis=(1, 2)).sum() * dt),
         "cables_avoiding": (np.flatnonzero(avo["cable_active"].any(axis=(0, 1))) + 1).tolist(),
+    }
+
+
+def summarize_digital(sc, t, d, T):
+    """Duty saturation, slack elastic cables and estimation error of an experiment-like run."""
+    sat = d["saturated"]
+    return {
+        "outer_period": sc.digital.outer_period,
+        "inner_period": sc.digital.inner_period,
+        "duty_saturated_share": float(sat.any(axis=1).mean()),
+        "duty_saturated_time": float(sat.any(axis=1).sum() * sc.dt),
+        "slack_cable_samples": int((T <= 0.0).any(axis=1).sum()),
+        "motor": sc.hardware.motor,
+        "cables": sc.hardware.cables,
+        "backlash": sc.hardware.backlash,
+        "sensors": "ideal" if sc.sensors.ideal else "modelled",
+        "seed": sc.sensors.seed,
     }
 
 

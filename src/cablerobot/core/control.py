@@ -95,7 +95,7 @@ def feedback_linearization(X, Xd, v, model_hat, dist):
     -------
     T : ndarray, shape (n,)
         Commanded tensions with ``S_Jᵀ T = −(D̂ v + Ĉ + ĝ̂)`` [N] (the printed minus sign of
-        Eq. (2) is restored; see the notes).
+        Eq. (2) is restored; see docs/paper-reading.md).
     tau : ndarray, shape (n,)
         Motor torques ``τ = r T + Ĵ β̈ + Ĉ_v β̇`` with ``β̈ = −(S_J v + Ṡ_J Ẋ)/r``,
         ``β̇ = −S_J Ẋ / r`` [N·m].

@@ -50,7 +50,8 @@ def coriolis(X, Xd, inertia):
     """Velocity-product vector ``C = [0₃; Pᵀ(I Ṗ ȯ + (P ȯ) × I (P ȯ))]`` of Eq. (1).
 
     This is Euler's equation ``I ω̇ + ω × I ω`` with ``ω̇ = P ö + Ṗ ȯ``, mapped to the Euler
-    rates by ``Pᵀ`` (the OCR of the paper lost a ``P`` in the last factor; see the notes).
+    rates by ``Pᵀ`` (the OCR of the paper lost a ``P`` in the last factor; see
+    docs/paper-reading.md).
 
     Returns
     -------

@@ -98,7 +98,7 @@ def _rk4_step(X, Xd, a1, cmd, dt, model, kind):
 
 
 @njit(cache=True)
-def _all_finite(x):
+def all_finite(x):
     for k in range(x.shape[0]):
         if not np.isfinite(x[k]):
             return False
@@ -219,11 +219,11 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
                                                                       S, bias)  # fmt: skip
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
-        if status == STATUS_OK and not (_all_finite(tau) and _all_finite(Tc)):
+        if status == STATUS_OK and not (all_finite(tau) and all_finite(Tc)):
             status = STATUS_NONFINITE
         cmd = Tc if plant_kind == PLANT_TENSION else tau
         a, T, okp = plant_response_given(X, Xd, cmd, plant, plant_kind, S, bias)
-        if status == STATUS_OK and not (okp and _all_finite(a)):
+        if status == STATUS_OK and not (okp and all_finite(a)):
             status = STATUS_PLANT_SINGULAR
         if status != STATUS_OK:
             # nothing computed at this sample is trustworthy: the logs end one row earlier
@@ -261,7 +261,7 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
             break
         X, Xd, ok = _rk4_step(X, Xd, a, cmd, dt, plant, plant_kind)
         k += 1
-        if not (ok and _all_finite(X) and _all_finite(Xd)):
+        if not (ok and all_finite(X) and all_finite(Xd)):
             # the failed state is not logged: the last row is the last finite state
             k -= 1
             status = STATUS_NONFINITE if ok else STATUS_PLANT_SINGULAR

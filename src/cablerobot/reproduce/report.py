@@ -26,14 +26,14 @@ DEVIATIONS = [
         "Frame and geometry",
         "z points down, gravity +z; equilateral triangles of half-sides 0.59 and "
         "0.085 m, octahedral 3-3 cables; cable 1 is the one the Eq. (21) cable obstacle lies on "
-        "(the paper's numbering is unknown). Reading notes.",
+        "(the paper's numbering is unknown). docs/paper-reading.md.",
     ),
     (
         "Eq. (1)",
         "C = [0; Pᵀ(I Ṗ ȯ + Pȯ × I Pȯ)] (a P lost in the print); generalised cable force "
-        "−S_Jᵀ T with S_J = ∂q/∂X. Reading notes.",
+        "−S_Jᵀ T with S_J = ∂q/∂X. docs/paper-reading.md.",
     ),
-    ("Eq. (2), (6)", "the lost minus sign of T = −S_J⁻ᵀ(…) is restored. Reading notes."),
+    ("Eq. (2), (6)", "the lost minus sign of T = −S_J⁻ᵀ(…) is restored. docs/paper-reading.md."),
     ("Eq. (3)–(4)", "no integral term (K_i = 0); velocity weights 1 where a table gives none."),
     (
         "Eq. (7) plant",
@@ -78,6 +78,37 @@ DEVIATIONS = [
         "text's 'in the middle of the optimal path', is reported beside it.",
     ),
     ("Obstacle radius in Section 4.2", "0.025 m as in Sections 3.2–3.3 (Table V gives none)."),
+    (
+        "Section 5 motors",
+        "Table VI read as an ideal DC gear motor with its torque–speed line: k = V/ω_n = "
+        "0.764 V·s/rad and R = kV/τ_s = 5.39 Ω at the gear output (12 V, 150 rpm, 1.7 N·m); "
+        "the printed currents (0.3 A, 1.2 A) fit no ideal motor with that line and are not used. "
+        "Electrical time constant neglected; PWM as an average voltage.",
+    ),
+    (
+        "Section 5 loop",
+        "outer loop 0.1 s (feedback linearization + LQR + avoidance on measured states), "
+        "inner loop 0.01 s: a PD (the text says PID once and PD once) on encoder angle and "
+        "speed with the outer loop's torques as feed-forward, tracking the drum motion the "
+        "command implies; designed as a critically damped loop of 40 rad/s on each drum's "
+        "inertia plus its share of the platform. Plant integrated by RK4 at 1 ms.",
+    ),
+    (
+        "Section 5 sensors and hardware",
+        "not given by the paper and chosen: camera 1 mm (x, y) and 5 mrad (yaw), lasers "
+        "0.5 mm (z) and 2 mrad (tilts), sampled at 0.1 s with no latency, rates by differences "
+        "filtered with 0.05 s; encoders 600 counts per drum revolution; load cells 0.2 N; "
+        "cables EA = 10 kN with 5 N·s/m; gear backlash 0.01 rad. Each has a switch.",
+    ),
+    (
+        "Section 5 load and obstacle",
+        "0.8 kg payload; the controller's model is the Section 3.1 reading (1 kg end-effector "
+        "plus the payload). Eq. (25)'s obstacle overlaps the end-effector sphere at the start; "
+        "it is kept 37 % of the way along the path and moved 10 cm off it "
+        "(-0.051, 0.0747, 0.9055), where the unprotected run strikes it. Table I gains ask for "
+        "more drum speed than Table VI gives (22.6 against 15.7 rad/s): kept, and the PWM "
+        "saturates.",
+    ),
 ]
 
 
