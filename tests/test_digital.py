@@ -164,8 +164,9 @@ def test_periods_must_fit_the_step(tmp_path):
 def test_digital_loop_on_an_eight_cable_robot():
     sc = cr.load_scenario("cogiro-regulation").with_changes(
         digital=DigitalSettings(),
-        hardware=HardwareSettings(cables="elastic", axial_stiffness=2e6, backlash=0.005,
-                                  gear_stiffness=5e4),  # fmt: skip
+        hardware=HardwareSettings(
+            cables="elastic", axial_stiffness=2e6, backlash=0.005, gear_stiffness=5e4
+        ),
     )
     r = cr.simulate(sc, warn=False)
     assert r.summary["status"] == "ok" and r.tensions.shape[1] == 8

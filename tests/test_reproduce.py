@@ -2,11 +2,12 @@ import json
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import pytest
 
 from cablerobot.cli import main
-from cablerobot.reproduce import DIFFERS, NOT_COMPARABLE, REPRODUCED
+from cablerobot.reproduce import DIFFERS, EXPLAINED, NOT_COMPARABLE, REPRODUCED, VERDICTS
 
 
 @pytest.fixture(scope="module")
@@ -30,10 +31,16 @@ def test_table_structure_and_values(report):
     assert keys == ["sec31", "sec5"]
     rows = {r["quantity"]: r for r in data["cases"][0]["rows"]}
     for r in rows.values():
-        assert r["verdict"] in {REPRODUCED, DIFFERS, NOT_COMPARABLE}
+        assert r["verdict"] in set(VERDICTS)
         assert set(r) >= {"quantity", "paper", "value", "difference", "verdict", "note"}
-    fp = rows["final point x, y, z (Q_z = 50)"]
-    assert fp["verdict"] == REPRODUCED and abs(fp["value"][2] - 0.1132) < 1e-3
+    z = rows["final z (Q_z = 50)"]
+    assert z["verdict"] == REPRODUCED and abs(z["value"] - 0.1132) < 1e-3
+    # x: the paper's −0.7 mm is not absorbed by a loose tolerance
+    x = rows["final x (Q_z = 50)"]
+    assert (x["verdict"] == REPRODUCED) == (abs(x["value"] - x["paper"]) <= 2e-4)
+    # "0.011" contradicts the paper's own Eq. (19) point: explained, not reproduced
+    norm = rows["final error norm (Q_z = 50)"]
+    assert norm["verdict"] == EXPLAINED and "0.0132" in norm["note"]
     assert rows["acceleration at start / end (Q_z = 50)"]["verdict"] == DIFFERS
     sec5 = {r["quantity"]: r for r in data["cases"][1]["rows"]}
     bypass = sec5["obstacle bypassed in the experiment (Fig. 18–19)"]
@@ -76,3 +83,115 @@ def test_html_renders_in_headless_chromium(report, tmp_path):
 def test_unknown_case_is_an_error(capsys, tmp_path):
     assert main(["reproduce", "--out", str(tmp_path), "--only", "sec99"]) == 2
     assert "unknown case" in capsys.readouterr().err
+
+
+# -- the verdict rules, on the stored full report (tests/data/reproduce.json) ----------------
+
+
+@pytest.fixture(scope="module")
+def stored():
+    return json.loads((Path(__file__).parent / "data" / "reproduce.json").read_text())
+
+
+def _rows(stored, key):
+    case = next(c for c in stored["cases"] if c["key"] == key)
+    return {r["quantity"]: r for r in case["rows"]}
+
+
+def test_a_law_margin_is_never_a_reproduction(stored):
+    for key in ("sec32", "sec33"):
+        for q, r in _rows(stored, key).items():
+            if q.startswith("min clearance with avoidance") and "guarded law" in q:
+                assert r["verdict"] == NOT_COMPARABLE and "margin" in r["note"], q
+
+
+def test_paper_law_clearance_verdict_follows_its_tolerance(stored):
+    n = 0
+    for key in ("sec32", "sec33"):
+        for q, r in _rows(stored, key).items():
+            if q.startswith("min clearance with avoidance") and "paper's law" in q:
+                if r["paper"] is None:
+                    continue
+                n += 1
+                within = abs(r["value"] - r["paper"]) <= 0.01
+                assert (r["verdict"] == REPRODUCED) == within, q
+    assert n >= 6
+
+
+def test_torque_increase_verdict_can_fail(stored):
+    rows = _rows(stored, "sec32")
+    torque = [r for q, r in rows.items() if q.startswith("peak |τ| increase") and r["paper"]]
+    assert torque and all((r["verdict"] == REPRODUCED) == (abs(r["value"] - 0.10) <= 0.05)
+                          for r in torque)  # fmt: skip
+
+
+def test_a_decrease_counts_only_above_the_resolution(stored):
+    r = _rows(stored, "sec42")["obstacle lowers the DLCC"]
+    mid = _rows(stored, "sec42")["DLCC (obstacle mid-path, optimised gains)"]["value"]
+    simple = _rows(stored, "sec41")["DLCC (gains from the DLCC gain search)"]["value"]
+    assert r["value"] == (mid < simple - 0.01)
+    assert (r["verdict"] == REPRODUCED) == r["value"]
+
+
+def test_no_ratio_against_a_zero_baseline(stored):
+    rows = _rows(stored, "sec41")
+    base = rows["DLCC (non-optimised baseline: Table I gains)"]["value"]
+    ratio = rows["optimised / baseline DLCC ≥ 1.5"]
+    if base == 0:
+        assert ratio["verdict"] == NOT_COMPARABLE and ratio["value"] is None
+
+
+def test_the_printed_o2_is_explained(stored):
+    r = _rows(stored, "sec32")["O2 as printed, [0.009, 0.047, 0.339]·√2: start clearance"]
+    assert r["verdict"] == EXPLAINED and r["value"] < 0
+
+
+def test_readme_carries_the_generated_table(stored):
+    from cablerobot.reproduce.report import README_END, README_START, readme_block
+
+    text = (Path(__file__).parent.parent / "README.md").read_text()
+    block = text[text.index(README_START) : text.index(README_END) + len(README_END) + 1]
+    assert block == readme_block(stored)
+
+
+def _chromium_dom(page, tmp_path):
+    out = subprocess.run(
+        ["chromium", "--headless", "--no-sandbox", "--disable-gpu",
+         "--disable-background-networking", "--dump-dom", page.as_uri()],
+        check=True, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    return out.stdout
+
+
+def test_replay_is_self_contained(tmp_path):
+    import cablerobot as cr
+    from cablerobot.reproduce.replay import replay_html
+
+    sc = cr.load_scenario("sec33-moving").with_changes(duration=1.0)
+    frag = replay_html(sc, cr.simulate(sc, warn=False), "r1", frames=20)
+    refs = re.findall(r"""(?:src|href)\s*=\s*["']([^"']+)""", frag)
+    assert refs == [] and "http" not in frag
+    data = json.loads(re.search(r"<script type='application/json'>(.*?)</script>", frag).group(1))
+    assert len(data["frames"]) == 20 and len(data["anchors"]) == 6 and data["obstacles"]
+
+
+@pytest.mark.skipif(not shutil.which("chromium"), reason="Chromium is not installed")
+def test_replay_renders_and_its_slider_moves_the_robot(tmp_path):
+    import cablerobot as cr
+    from cablerobot.reproduce.replay import replay_html
+
+    sc = cr.load_scenario("sec33-moving").with_changes(duration=2.0)
+    frag = replay_html(sc, cr.simulate(sc, warn=False), "r1", frames=30)
+    move = ("<script>const s = document.querySelector('#r1 input'); s.value = s.max;"
+            "s.dispatchEvent(new Event('input'));</script>")  # fmt: skip
+    pages = {}
+    for name, extra in (("start", ""), ("end", move)):
+        p = tmp_path / f"{name}.html"
+        p.write_text(f"<!doctype html><html><body>{frag}{extra}</body></html>")
+        dom = _chromium_dom(p, tmp_path)
+        root = re.search(r'<div class="replay" id="r1"([^>]*)>', dom).group(1)
+        pages[name] = dict(re.findall(r'data-(\w+)="([^"]*)"', root))
+    assert pages["start"]["frame"] == "0" and pages["end"]["frame"] == "29"
+    moved = abs(float(pages["end"]["ey"]) - float(pages["start"]["ey"]))
+    moved += abs(float(pages["end"]["ex"]) - float(pages["start"]["ex"]))
+    assert moved > 5.0  # pixels: the end-effector is drawn elsewhere at the end of the run

@@ -15,11 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConfigError, PoseError
+from .errors import CableRobotError, ConfigError, PoseError
 from .parallel import pmap
 from .simulation import simulate, torque_share
 
 #: default final-accuracy bound R_e [m] (Table IV)
+#: torques the motor line may bound (see :func:`dlcc`)
+TORQUE_READINGS = ("eq2", "rT")
 R_E = 0.01
 
 
@@ -40,7 +42,7 @@ class Violation:
         return f"{self.constraint}{where}{when}: {self.detail}"
 
 
-def check_constraints(scenario, result, accuracy=R_E):
+def check_constraints(scenario, result, accuracy=R_E, torque="eq2"):
     """Every DLCC constraint along one run.
 
     Returns
@@ -57,7 +59,10 @@ def check_constraints(scenario, result, accuracy=R_E):
     out = []
     if not s["completed"]:
         out.append(Violation("run", None, s["duration"], 0.0, s["message"]))
-    share = torque_share(scenario.robot, result.torques, result.omega)
+    if torque not in TORQUE_READINGS:
+        raise ConfigError(f"torque: must be one of {sorted(TORQUE_READINGS)}, got {torque!r}")
+    torques = result.torques if torque == "eq2" else scenario.robot.drum_radius * result.tensions
+    share = torque_share(scenario.robot, torques, result.omega)
     over = share > 1.0
     if over.any():
         k = int(np.argmax(over.any(axis=1)))
@@ -70,7 +75,7 @@ def check_constraints(scenario, result, accuracy=R_E):
                 i + 1,
                 float(result.t[k]),
                 value,
-                f"τ = {result.torques[k, i]:+.3f} N·m is {what} of the motor "
+                f"τ = {torques[k, i]:+.3f} N·m is {what} of the motor "
                 f"envelope at β̇ = {result.omega[k, i]:+.2f} rad/s",
             )
         )
@@ -160,21 +165,22 @@ class Evaluation:
     margins: dict
 
 
-def evaluate(scenario, payload, accuracy=R_E):
+def evaluate(scenario, payload, accuracy=R_E, torque="eq2", model_knows=True):
     """Simulate ``scenario`` with ``payload`` [kg] and check every constraint.
 
     A payload that the tension limits cannot hold at rest at the start or the goal is a
     violation of the ``static`` constraint (no run is made).
     """
     try:
-        r = simulate(scenario, payload=payload, warn=False)
+        model = None if model_knows else scenario.model_payload
+        r = simulate(scenario, payload=payload, model_payload=model, warn=False)
     except PoseError as exc:
         if "statically infeasible" not in str(exc):
             raise
         v = Violation("static", None, 0.0, float(payload), str(exc))
         margins = {"torque": None, "tension": None, "accuracy": None, "clearance": None}
         return Evaluation(float(payload), False, (v,), margins)
-    v, m = check_constraints(scenario, r, accuracy)
+    v, m = check_constraints(scenario, r, accuracy, torque)
     return Evaluation(float(payload), not v, tuple(v), m)
 
 
@@ -228,7 +234,7 @@ class DLCCResult:
 
 
 def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_workers=None,
-         progress=None):  # fmt: skip
+         progress=None, torque="eq2", model_knows=True):  # fmt: skip
     """DLCC of a scenario by the paper's incremental search, refined by bisection.
 
     Parameters
@@ -248,6 +254,12 @@ def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_w
         Processes for the grid (default: all cores).
     progress : callable, optional
         Called with a text line after each stage (runs done, current bracket).
+    torque : {"eq2", "rT"}
+        Which torque the motor line bounds: the whole Eq. (2) torque ``r T + J β̈ + C_v β̇``
+        (default), or the cable's share ``r T`` alone (a reading of the paper's Section 4).
+    model_knows : bool
+        True (default): the controller's model carries the payload being tested; False: it
+        keeps the scenario's ``model_payload`` whatever the plant carries.
 
     Returns
     -------
@@ -267,7 +279,8 @@ def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_w
     grid = np.round(np.arange(0.0, max_payload + 1e-9, step), 10)
     if grid.size < 2:
         raise ConfigError(f"payload range [0, {max_payload}] kg holds no grid step of {step} kg")
-    scan = pmap(_evaluate_args, [(scenario, float(p), accuracy) for p in grid], n_workers)
+    scan = pmap(_evaluate_args, [(scenario, float(p), accuracy, torque, model_knows) for p in grid],
+                n_workers)  # fmt: skip
     runs = len(scan)
     say(f"grid: {runs} runs over 0–{max_payload} kg")
     if not scan[0].feasible:
@@ -299,7 +312,7 @@ def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_w
     lo, hi = scan[first_bad - 1], scan[first_bad]
     above = [e.payload for e in scan[first_bad + 1 :] if e.feasible]
     while hi.payload - lo.payload > resolution:
-        mid = evaluate(scenario, 0.5 * (lo.payload + hi.payload), accuracy)
+        mid = evaluate(scenario, 0.5 * (lo.payload + hi.payload), accuracy, torque, model_knows)
         runs += 1
         lo, hi = (mid, hi) if mid.feasible else (lo, mid)
         say(f"bisection: {runs} runs, bracket [{lo.payload:.4f}, {hi.payload:.4f}] kg")
@@ -309,6 +322,27 @@ def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_w
 def print_progress(text):
     """Progress to standard error (used by the command line)."""
     print(f"  … {text}", file=sys.stderr, flush=True)
+
+
+def static_bound_near_goal(scenario, accuracy=R_E, directions=200, seed=0):
+    """Largest static torque bound [kg] over end points within ``accuracy`` of the goal.
+
+    A run that ends anywhere inside the error sphere meets the accuracy constraint; the
+    static torque there bounds its payload as :func:`static_goal_bound` does at the goal.
+    Sampled on the sphere's surface (``directions`` points) and at its centre.
+    """
+    rng = np.random.default_rng(seed)
+    v = rng.normal(size=(directions, 3))
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    best = static_goal_bound(scenario)
+    for d in v:
+        goal = scenario.goal.copy()
+        goal[:3] += accuracy * d
+        try:
+            best = max(best, static_goal_bound(scenario.with_changes(goal=goal)))
+        except CableRobotError:
+            continue
+    return best
 
 
 def static_goal_bound(scenario):
@@ -353,13 +387,14 @@ def optimize_gains(
     step=0.5,
     n_workers=None,
     progress=None,
+    **reading,
 ):
     """Grid search of LQR weights (per axis group, ``R = I``) that maximises the DLCC.
 
     The groups are the vertical position weight ``q_pos(z)``, the position weight of the other
     five DOF ``q_pos(other)`` and one velocity weight ``q_vel``; ``R = I`` since only the ratios
     ``Q/R`` shape the gains. Each candidate's DLCC is computed by :func:`dlcc` at
-    ``resolution``.
+    ``resolution`` under the same ``reading`` (:func:`dlcc`'s ``torque``, ``model_knows``).
 
     Returns
     -------
@@ -380,6 +415,7 @@ def optimize_gains(
                     max_payload,
                     step,
                     n_workers=n_workers,
+                    **reading,
                 )
                 b = res.binding.constraint if res.binding else "none in range"
                 table.append({"qz": z, "qo": o, "qv": v, "dlcc": res.dlcc, "binding": b})

@@ -131,6 +131,9 @@ class AvoidanceSettings:
         Near an obstacle the guarded law never commands a tension below this [N]: a command
         that would is replaced by the nearest one that does not and still keeps every approach
         bound (:func:`cablerobot.core.control.tension_feasible_command`).
+    alpha_cap : float, optional
+        Paper's law only: the largest offset ``α(d)`` of a temporary set point [m] (None: as
+        printed, uncapped; the guarded law always caps it at ``RR``).
     """
 
     safety_radius: float
@@ -145,6 +148,7 @@ class AvoidanceSettings:
     margin: float = 0.03
     brake_limit: float = 10.0
     tension_floor: float = 1.0
+    alpha_cap: float | None = None
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -160,6 +164,8 @@ class AvoidanceSettings:
         set_("margin", as_float(self.margin, "margin", nonnegative=True))
         set_("brake_limit", as_float(self.brake_limit, "brake_limit", positive=True))
         set_("tension_floor", as_float(self.tension_floor, "tension_floor"))
+        if self.alpha_cap is not None:
+            set_("alpha_cap", as_float(self.alpha_cap, "alpha_cap", positive=True))
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if not isinstance(self.weights, LQRSettings):
@@ -184,6 +190,7 @@ class AvoidanceSettings:
             margin=self.margin,
             brake_limit=self.brake_limit,
             tension_floor=self.tension_floor,
+            alpha_cap=np.inf if self.alpha_cap is None else self.alpha_cap,
         )
 
 
@@ -203,4 +210,5 @@ def no_avoidance(ee_radius):
         margin=0.0,
         brake_limit=1.0,
         tension_floor=0.0,
+        alpha_cap=np.inf,
     )

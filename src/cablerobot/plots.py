@@ -19,7 +19,15 @@ def _save(fig, path):
     return path
 
 
-def plot_pose(runs, path, goal=None, title="Pose against time"):
+def _min_span(ax, values, span):
+    """Keep an axis from autoscaling rounding noise: at least ``span`` tall around the data."""
+    lo, hi = float(np.nanmin(values)), float(np.nanmax(values))
+    if hi - lo < span:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - span / 2, mid + span / 2)
+
+
+def plot_pose(runs, path, goal=None, title="Pose against time", marks=(), band=()):
     """Pose against time for each labelled run (paper Fig. 4 left).
 
     Parameters
@@ -28,15 +36,29 @@ def plot_pose(runs, path, goal=None, title="Pose against time"):
     path : path-like
     goal : array_like, shape (6,), optional
         Drawn as dashed lines.
+    marks : sequence of (int, float, float, str)
+        ``(coordinate, t, value, label)`` points to draw, such as the paper's printed values.
+    band : sequence of Result
+        Runs (noise seeds, say) whose min–max envelope is shaded behind the labelled runs.
     """
     fig, axes = plt.subplots(2, 3, figsize=(11, 5.5), sharex=True)
     for ax, j in zip(axes.flat, range(6), strict=True):
+        if band:
+            lo = np.min([b.X[:, j] for b in band], axis=0)
+            hi = np.max([b.X[:, j] for b in band], axis=0)
+            ax.fill_between(band[0].t, lo, hi, color="tab:orange", alpha=0.25,
+                            label=f"{len(band)} noise seeds")  # fmt: skip
         for label, r in runs:
             ax.plot(r.t, r.X[:, j], label=label)
         if goal is not None:
             ax.axhline(goal[j], color="k", ls="--", lw=0.8, label="goal")
+        for jj, t, value, text in marks:
+            if jj == j:
+                ax.plot(t, value, "r*", ms=10, label=text)
+                ax.legend(fontsize=7)
         ax.set_ylabel(_POSE_LABELS[j])
         ax.grid(alpha=0.3)
+        _min_span(ax, np.concatenate([r.X[:, j] for _, r in runs]), 1e-3 if j < 3 else 1e-2)
     for ax in axes[1]:
         ax.set_xlabel("t [s]")
     axes[0, 0].legend(fontsize=8)
@@ -76,6 +98,9 @@ def plot_torques(runs, path, robot=None, title="Motor torques (paper Fig. 4 righ
             if robot is not None:
                 _, hi = robot.torque_envelope(r.omega[sel])
                 ax.plot(r.t[sel], hi[:, i], color=colors[i], ls=":", lw=0.8)
+        # the envelope may leave the torques' range by far at high drum speeds: keep the torques
+        top = 1.3 * max(float(np.abs(r.torques[sel]).max()), 1e-6)
+        ax.set_ylim(-top, top)
         ax.set_title(label, fontsize=10)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("τ [N·m]")
@@ -95,12 +120,19 @@ def _sphere(ax, center, radius, color, alpha):
     )  # fmt: skip
 
 
-def _set_equal(ax, pts):
+def _set_equal(ax, pts, gravity=(0.0, 0.0, 9.81)):
+    """Equal axes around ``pts``, with the robot's gravity pointing down the page."""
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     c, r = (lo + hi) / 2, (hi - lo).max() / 2
     ax.set_xlim(c[0] - r, c[0] + r)
     ax.set_ylim(c[1] - r, c[1] + r)
-    ax.set_zlim(c[2] + r, c[2] - r)  # z down, as in the paper's frame
+    if gravity[2] > 0:  # z down (the paper's frame): flip the axis so that down is down
+        ax.set_zlim(c[2] + r, c[2] - r)
+    else:
+        ax.set_zlim(c[2] - r, c[2] + r)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m] (down)" if gravity[2] > 0 else "z [m]")
 
 
 def plot_paths_3d(runs, path, scenario, instants=(0.0, 0.5, 1.0), title="Paths (paper Fig. 6, 8)"):
@@ -144,10 +176,7 @@ def plot_paths_3d(runs, path, scenario, instants=(0.0, 0.5, 1.0), title="Paths (
             ax.plot(*np.c_[a, tip], color="gray", lw=0.7)
         _sphere(ax, X[:3], scenario.robot.ee_radius, "tab:blue", 0.15)
     ax.scatter(*scenario.goal[:3], color="k", marker="x", label="goal")
-    _set_equal(ax, np.vstack(pts))
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m] (down)")
+    _set_equal(ax, np.vstack(pts), scenario.robot.gravity)
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(f"{title}; cables of '{label0}' at t = {', '.join(f'{t:g}' for t in instants)} s",
                  fontsize=9)  # fmt: skip
@@ -158,8 +187,11 @@ def plot_clearance(runs, path, title="Clearance to the obstacles (paper Fig. 9 l
     """Smallest clearance of the end-effector sphere and of any cable, against time."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     for label, r in runs:
-        a1.plot(r.t, r.avoidance["ee_clearance"].min(axis=1), label=label)
-        a2.plot(r.t, r.avoidance["cable_clearance"].min(axis=(1, 2)), label=label)
+        for ax, c in ((a1, r.avoidance["ee_clearance"].min(axis=1)),
+                      (a2, r.avoidance["cable_clearance"].min(axis=(1, 2)))):  # fmt: skip
+            (line,) = ax.plot(r.t, c, label=f"{label} (min {c.min():+.3f} m)")
+            k = int(np.argmin(c))
+            ax.plot(r.t[k], c[k], "o", color=line.get_color(), ms=4)
     for ax, name in ((a1, "end-effector sphere"), (a2, "closest cable")):
         ax.axhline(0, color="k", lw=0.8)
         ax.set_title(name, fontsize=10)
@@ -327,28 +359,6 @@ def plot_dlcc_map(starts, values, robot, path, title=None):
     return path
 
 
-def plot_band_pose(runs, band, path, goal=None, title="Pose against time"):
-    """Pose against time for labelled runs, with the min–max band of ``band`` (noise seeds)."""
-    fig, axes = plt.subplots(2, 3, figsize=(11, 5.5), sharex=True)
-    for ax, j in zip(axes.flat, range(6), strict=True):
-        if band:
-            lo = np.min([b.X[:, j] for b in band], axis=0)
-            hi = np.max([b.X[:, j] for b in band], axis=0)
-            ax.fill_between(band[0].t, lo, hi, color="tab:orange", alpha=0.25,
-                            label=f"experiment-like, {len(band)} seeds")  # fmt: skip
-        for label, r in runs:
-            ax.plot(r.t, r.X[:, j], label=label, lw=1.0)
-        if goal is not None:
-            ax.axhline(goal[j], color="k", ls="--", lw=0.8, label="goal")
-        ax.set_ylabel(_POSE_LABELS[j])
-        ax.grid(alpha=0.3)
-    for ax in axes[1]:
-        ax.set_xlabel("t [s]")
-    axes[0, 0].legend(fontsize=7)
-    fig.suptitle(title)
-    return _save(fig, path)
-
-
 def plot_tensions_speeds(runs, path, title="Cable tensions and motor speeds"):
     """Cable tensions (load cells where measured) and drum speeds against time, per run."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.9))
@@ -369,4 +379,27 @@ def plot_tensions_speeds(runs, path, title="Cable tensions and motor speeds"):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(title)
+    return _save(fig, path)
+
+
+def plot_clearance_vs_margin(sweeps, path, title="Guarded law: minimum clearance against margin"):
+    """Minimum clearance of each case against the guarded law's margin, with the identity line.
+
+    Parameters
+    ----------
+    sweeps : dict
+        Label → (margins [m], minimum clearances [m]).
+    """
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    top = 0.0
+    for label, (m, c) in sweeps.items():
+        ax.plot(np.array(m) * 100, np.array(c) * 100, "o-", label=label)
+        top = max(top, max(m), max(c))
+    ax.plot([0, 100 * top], [0, 100 * top], "k--", lw=0.8, label="clearance = margin")
+    ax.axhline(3.0, color="tab:red", lw=0.8, ls=":", label="paper: about 3 cm")
+    ax.set_xlabel("margin [cm] (an input of the guarded law)")
+    ax.set_ylabel("minimum clearance [cm]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
     return _save(fig, path)

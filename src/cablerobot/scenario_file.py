@@ -178,7 +178,7 @@ def _avoidance(top):
     t.only(
         "enabled", "safety_radius", "alpha", "alpha_cable", "q_pos", "q_vel", "r",
         "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
-        "tension_floor",
+        "tension_floor", "alpha_cap",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -195,6 +195,7 @@ def _avoidance(top):
             margin=t.get("margin", 0.03),
             brake_limit=t.get("brake_limit", 10.0),
             tension_floor=t.get("tension_floor", 1.0),
+            alpha_cap=t.get("alpha_cap", None),
         )
     except ConfigError as exc:
         raise t.wrap(exc) from exc

@@ -46,6 +46,7 @@ class AvoidSettings(NamedTuple):
     margin: float  #: guarded law: clearance its set points and standoff keep [m]
     brake_limit: float  #: guarded law: largest braking acceleration a_max [m/s²]
     tension_floor: float  #: guarded law: smallest tension commanded near an obstacle [N]
+    alpha_cap: float  #: paper's law: largest α(d) of a temporary set point [m] (inf: as printed)
 
 
 class AvoidWork(NamedTuple):

@@ -101,12 +101,13 @@ def adaptive_gains(d_ie, d_oe, RR, d_floor, rho=0.0):
 
 
 @njit(cache=True)
-def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min):
+def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min, alpha_cap=np.inf):
     """End-effector set-point shift that moves cable ``X1 → X2`` around the obstacle.
 
     Eq. (13)–(16): ``V1c = Xo − Xm``, ``V2c = X1 − Xm``, ``δ = α_c(d)·V3c/‖V3c‖`` with
     ``V3c = V1c × V2c`` and ``d = ‖Xo − Xm‖``; by the lever rule about the fixed anchor ``X1``
-    the attachment (and with it the end-effector set point) moves by ``δ / t``.
+    the attachment (and with it the end-effector set point) moves by ``δ / t``. With
+    ``alpha_cap`` the offset ``α_c(d)`` is at most that [m] (a reading; the paper prints none).
 
     Returns
     -------
@@ -126,7 +127,7 @@ def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min):
     n3 = norm(V3c)
     if n3 <= DEGENERATE_SIN * d * norm(V2c) or n3 == 0.0:
         return np.zeros(3), False
-    f = c_alpha * d / t / n3
+    f = min(c_alpha * d, alpha_cap) / t / n3
     return np.array([f * V3c[0], f * V3c[1], f * V3c[2]]), True
 
 
@@ -161,7 +162,7 @@ def paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, ge
         d_oe = norm(V2)
         if avoid.ee_on and d_oe < RR:
             n3, _ = tangent(V1, V2, V1f)
-            sp = axpy(avoid.c_alpha * d_oe, n3, p)
+            sp = axpy(min(avoid.c_alpha * d_oe, avoid.alpha_cap), n3, p)
             k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, 0.0)
             add_regulator_input(X, Xd, sp, X_goal, K_o, k_o, u)
             k_e = min(k_e, k_e_j)
@@ -173,8 +174,8 @@ def paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, ge
             dist = dists[j, i]
             if dist >= RR:
                 continue
-            shift, ok = cable_setpoint_shift(anchors[i], tips[i], centers[j],
-                                             avoid.c_alpha_cable, avoid.t_min)  # fmt: skip
+            shift, ok = cable_setpoint_shift(anchors[i], tips[i], centers[j], avoid.c_alpha_cable,
+                                             avoid.t_min, avoid.alpha_cap)  # fmt: skip
             if not ok:
                 continue
             k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, 0.0)

@@ -28,16 +28,14 @@ from .avoidance import LAW_GUARDED, avoidance_input_into, avoidance_workspace
 from .control import feedback_linearization_given, tension_feasible_command_given
 from .drive import CABLE_RIGID, derivative, drum_side, duty_for, motor_torque
 from .integrator import (
-    PITCH_STOP,
-    STATUS_COLLISION,
     STATUS_CONTROLLER_SINGULAR,
     STATUS_NONFINITE,
     STATUS_OK,
-    STATUS_PITCH_SINGULAR,
     STATUS_PLANT_SINGULAR,
-    STATUS_SLACK_STOP,
     all_finite,
     log_buffers,
+    sample_stop,
+    step_stop,
 )
 from .kinematics import cable_state
 from .linalg import matvec
@@ -270,24 +268,14 @@ def run_digital_loop(y0, plant, model_hat, dist, X_goal, K, obstacles, avoid, lo
         dlogs.beta[k] = beta
         dlogs.beta_enc[k] = beta_enc
         dlogs.T_meas[k] = T_meas
-        if loop.stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
-            status = STATUS_COLLISION
-            break
-        if loop.stop_on_slack and T.min() < 0.0:
-            status = STATUS_SLACK_STOP
-            break
-        if k == n_steps:
+        status = sample_stop(loop, n_obs, ce, cc, T)
+        if status != STATUS_OK or k == n_steps:
             break
         y, ok = _step(y, cmd, dt, plant, drum_plant, hw, k1)
+        status = step_stop(ok, all_finite(y), y[4])
+        if status != STATUS_OK:
+            break  # the failed state is not logged
         k += 1
-        if not (ok and all_finite(y)):
-            k -= 1
-            status = STATUS_NONFINITE if ok else STATUS_PLANT_SINGULAR
-            break
-        if abs(y[4]) >= PITCH_STOP:
-            k -= 1
-            status = STATUS_PITCH_SINGULAR
-            break
     return status, k, logs, dlogs
 
 

@@ -97,6 +97,27 @@ def _rk4_step(X, Xd, a1, cmd, dt, model, kind):
     return Xn, Vn, ok2 and ok3 and ok4
 
 
+@njit(cache=True, inline="always")
+def sample_stop(loop, n_obs, ce, cc, T):
+    """Stop rule after a sample is logged: a collision or a slack cable (``STATUS_OK``: go on)."""
+    if loop.stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
+        return STATUS_COLLISION
+    if loop.stop_on_slack and T.min() < 0.0:
+        return STATUS_SLACK_STOP
+    return STATUS_OK
+
+
+@njit(cache=True, inline="always")
+def step_stop(ok, finite, pitch):
+    """Status after an RK4 step: a singular plant, a non-finite state, or the pitch stop at
+    ``PITCH_STOP`` (``STATUS_OK``: go on; otherwise the new state is not logged)."""
+    if not (ok and finite):
+        return STATUS_NONFINITE if ok else STATUS_PLANT_SINGULAR
+    if abs(pitch) >= PITCH_STOP:
+        return STATUS_PITCH_SINGULAR
+    return STATUS_OK
+
+
 @njit(cache=True)
 def all_finite(x):
     for k in range(x.shape[0]):
@@ -251,23 +272,12 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
         logs.cable_active[k] = work.cable_active
         logs.setpoints[k] = work.setpoints
         logs.wrench_residual[k] = residual
-        if loop.stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
-            status = STATUS_COLLISION
-            break
-        if loop.stop_on_slack and T.min() < 0.0:
-            status = STATUS_SLACK_STOP
-            break
-        if k == n_steps:
+        status = sample_stop(loop, n_obs, ce, cc, T)
+        if status != STATUS_OK or k == n_steps:
             break
         X, Xd, ok = _rk4_step(X, Xd, a, cmd, dt, plant, plant_kind)
+        status = step_stop(ok, all_finite(X) and all_finite(Xd), X[4])
+        if status != STATUS_OK:
+            break  # the failed state is not logged: the last row is the last good state
         k += 1
-        if not (ok and all_finite(X) and all_finite(Xd)):
-            # the failed state is not logged: the last row is the last finite state
-            k -= 1
-            status = STATUS_NONFINITE if ok else STATUS_PLANT_SINGULAR
-            break
-        if abs(X[4]) >= PITCH_STOP:
-            k -= 1
-            status = STATUS_PITCH_SINGULAR
-            break
     return status, k, logs

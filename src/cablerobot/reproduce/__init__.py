@@ -17,13 +17,15 @@ from .sec5 import case_sec5
 from .sec31 import case_sec31
 from .sec32 import case_sec32
 from .sec33 import case_sec33
-from .verdicts import DIFFERS, NOT_COMPARABLE, REPRODUCED, Case, Row, compare
+from .verdicts import DIFFERS, EXPLAINED, NOT_COMPARABLE, REPRODUCED, VERDICTS, Case, Row, compare
 
 __all__ = [
     "CASES",
     "DIFFERS",
+    "EXPLAINED",
     "NOT_COMPARABLE",
     "REPRODUCED",
+    "VERDICTS",
     "Case",
     "Row",
     "compare",

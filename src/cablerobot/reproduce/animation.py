@@ -7,8 +7,9 @@ import numpy as np
 from .. import plots
 
 
-def animate(scenario, result, path, t_end=3.0, frames=30):
-    """Animated GIF of the 3-D motion with cables, obstacles and safety spheres."""
+def animate(scenario, result, path, t_end=None, frames=40):
+    """Animated GIF of the 3-D motion with cables, obstacles and safety spheres (whole run by
+    default, or up to ``t_end`` [s])."""
     from matplotlib import animation
     from matplotlib import pyplot as plt
 
@@ -17,7 +18,8 @@ def animate(scenario, result, path, t_end=3.0, frames=30):
     fig = plt.figure(figsize=(5.5, 5))
     ax = fig.add_subplot(projection="3d")
     dt = result.t[1] - result.t[0]
-    ks = np.linspace(0, min(len(result.t) - 1, round(t_end / dt)), frames).astype(int)
+    last = len(result.t) - 1 if t_end is None else min(len(result.t) - 1, round(t_end / dt))
+    ks = np.linspace(0, last, frames).astype(int)
     pts = np.vstack([scenario.robot.anchors, result.X[:, :3]])
     RR = scenario.avoidance.safety_radius if scenario.avoidance else None
 
@@ -34,8 +36,9 @@ def animate(scenario, result, path, t_end=3.0, frames=30):
             plots._sphere(ax, c, ob.radius, "red", 0.9)
             if RR:
                 plots._sphere(ax, c, RR, "orange", 0.07)
-        plots._set_equal(ax, pts)
-        ax.set_title(f"{scenario.name}  t = {result.t[k]:.2f} s", fontsize=9)
+        plots._set_equal(ax, pts, scenario.robot.gravity)
+        ax.set_title(f"{scenario.name}: t = {result.t[k]:.2f} s (blue: end-effector sphere and "
+                     "path; red: obstacles; orange: safety spheres)", fontsize=8)  # fmt: skip
 
     anim = animation.FuncAnimation(fig, lambda i: draw(ks[i]), frames=len(ks))
     anim.save(path, writer=animation.PillowWriter(fps=10))

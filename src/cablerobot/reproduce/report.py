@@ -6,7 +6,7 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
-from .verdicts import DIFFERS, NOT_COMPARABLE, REPRODUCED
+from .verdicts import DIFFERS, EXPLAINED, NOT_COMPARABLE, REPRODUCED, VERDICTS
 
 
 def _fmt(v):
@@ -15,7 +15,7 @@ def _fmt(v):
     if isinstance(v, bool):
         return "yes" if v else "no"
     if isinstance(v, float):
-        return f"{v:.4g}"
+        return "0" if v == 0 else f"{v:.4g}"
     if isinstance(v, list):
         return "(" + ", ".join(_fmt(x) for x in v) + ")"
     return str(v)
@@ -61,10 +61,30 @@ DEVIATIONS = [
         "bounds. The paper's literal law ('paper') is kept; the README's randomised campaign "
         "compares the two (the literal law collides in most of its cases).",
     ),
-    ("Eq. (21) O2", "the printed ×√2 is dropped (it puts O2 inside the end-effector at t = 0)."),
+    (
+        "Eq. (21) O2",
+        "the printed ×√2 puts O2 inside the end-effector sphere at t = 0 (clearance −0.042 m): "
+        "that case cannot start, so it is reported as explained and O2 is run without the √2 "
+        "(4 mm from the start), a qualitative case.",
+    ),
     (
         "Section 3.3 fixed obstacle",
-        "its position is not printed; the moving obstacle's t = 0.5 s position is used.",
+        "its position is not printed, and no point of the moving obstacle's track both blocks "
+        "the path and keeps the goal outside the 0.25 m safety sphere; it is placed 0.10 m "
+        "along the unobstructed path and 0.10 m off it, towards the moving obstacle's side "
+        "(goal 0.26 m away; struck without avoidance).",
+    ),
+    (
+        "Avoidance laws compared",
+        "each avoidance case runs under the paper's law as printed (α = c_α·d), the paper's "
+        "law with α(d) capped at RR (a reading: the printed 50·d puts set points metres away), "
+        "and the guarded law. The guarded law's clearance follows its margin, an input, so "
+        "its clearance rows are not comparable.",
+    ),
+    (
+        "Torque increase",
+        "read as the peak |τ| over the time the avoidance acted, with avoidance against "
+        "without in the same window ('at the moment of passing the obstacle').",
     ),
     ("Clearance", "reported signed (negative: penetration); the paper's zero is a clamped value."),
     (
@@ -78,6 +98,19 @@ DEVIATIONS = [
         "text's 'in the middle of the optimal path', is reported beside it.",
     ),
     ("Obstacle radius in Section 4.2", "0.025 m as in Sections 3.2–3.3 (Table V gives none)."),
+    (
+        "Section 4 load the controller knows",
+        "the controller's model carries the payload being tested (not stated by the paper); "
+        "the reading where the model lacks it is reported beside, and fails the accuracy bound "
+        "at once with the soft optimised gains.",
+    ),
+    (
+        "Section 4 geometry and the DLCC bound",
+        "in this geometry reading the goal's static torque bounds any payload held there: "
+        "3.65 kg at the goal, 4.09 kg at the best point of the 1 cm error sphere; the paper's "
+        "4 kg needs a final point near that sphere's edge. The motor line is read on the whole "
+        "Eq. (2) torque; the reading on r·T alone is reported beside.",
+    ),
     (
         "Section 5 motors",
         "Table VI read as an ideal DC gear motor with its torque–speed line: k = V/ω_n = "
@@ -122,7 +155,7 @@ def _cells(r):
 
 def _summary_counts(cases):
     rows = [r for c in cases for r in c.rows]
-    return {v: sum(r.verdict == v for r in rows) for v in (REPRODUCED, DIFFERS, NOT_COMPARABLE)}
+    return {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
 
 
 def write_report(cases, out):
@@ -133,7 +166,7 @@ def write_report(cases, out):
         "counts": counts,
         "cases": [
             {
-                **{k: v for k, v in asdict(c).items() if k != "rows"},
+                **{k: v for k, v in asdict(c).items() if k not in ("rows", "replays")},
                 "rows": [asdict(r) for r in c.rows],
             }
             for c in cases
@@ -141,11 +174,13 @@ def write_report(cases, out):
         "deviations": [{"topic": t, "reading": d} for t, d in DEVIATIONS],
     }
     (out / "reproduce.json").write_text(json.dumps(data, indent=2, default=float) + "\n")
+    (out / "readme_table.md").write_text(readme_block(data))
     md = [
         "# cablerobot — reproduction of the reference paper",
         "",
         f"Rows: {counts[REPRODUCED]} reproduced, {counts[DIFFERS]} differ, "
-        f"{counts[NOT_COMPARABLE]} not comparable. Every cablerobot value comes from a run made "
+        f"{counts[EXPLAINED]} explained, {counts[NOT_COMPARABLE]} not comparable. Every "
+        "cablerobot value comes from a run made "
         "by `cablerobot reproduce`; the paper's values appear only in the 'paper' column.",
         "",
     ]
@@ -184,7 +219,8 @@ def _html(cases, counts, out):
         "padding:4px}th{background:#eee}.reproduced{background:#e6f5e6}.differs{background:#fbe9e7}"
         "img{max-width:100%}</style></head><body>",
         "<h1>cablerobot — reproduction of the reference paper</h1>",
-        f"<p>{counts[REPRODUCED]} reproduced, {counts[DIFFERS]} differ, {counts[NOT_COMPARABLE]} "
+        f"<p>{counts[REPRODUCED]} reproduced, {counts[DIFFERS]} differ, {counts[EXPLAINED]} "
+        f"explained, {counts[NOT_COMPARABLE]} "
         "not comparable. Every cablerobot value comes from a run made by "
         "<code>cablerobot reproduce</code>.</p>",
     ]
@@ -203,7 +239,51 @@ def _html(cases, counts, out):
             )
         if c.animation:
             parts.append(f"<figure>{_img(out, c.animation, 'image/gif')}</figure>")
+        parts += c.replays
     parts.append("<h2>Deviations from the printed paper</h2><ul>")
     parts += [f"<li><b>{e(t)}</b>: {e(d)}</li>" for t, d in DEVIATIONS]
     parts.append("</ul></body></html>")
     return "\n".join(parts) + "\n"
+
+
+#: the README's generated block lies between these two lines
+README_START = "<!-- reproduce-table: generated by cablerobot reproduce, do not edit -->"
+README_END = "<!-- reproduce-table: end -->"
+
+
+def _plain(v):
+    return _fmt(v).replace("|", "\\|")
+
+
+def readme_block(data):
+    """The README's reproduction table, rendered from ``reproduce.json``'s ``data``.
+
+    Verdict counts per section, then every headline row. ``cablerobot reproduce`` writes it to
+    ``readme_table.md``; a test checks that the README carries exactly the block of the stored
+    report, so the README's numbers are never edited by hand.
+    """
+    lines = [README_START, "", "| section | " + " | ".join(VERDICTS) + " |",
+             "| --- |" + " --- |" * len(VERDICTS)]  # fmt: skip
+    for c in data["cases"]:
+        n = {v: sum(r["verdict"] == v for r in c["rows"]) for v in VERDICTS}
+        lines.append(f"| {c['key']} | " + " | ".join(str(n[v]) for v in VERDICTS) + " |")
+    lines += ["", "| section | quantity | paper | cablerobot | verdict (rule) |",
+              "| --- | --- | --- | --- | --- |"]  # fmt: skip
+    for c in data["cases"]:
+        for r in c["rows"]:
+            if not r.get("headline"):
+                continue
+            unit = f" {r['unit']}" if r["unit"] and r["value"] is not None else ""
+            rule = f" ({r['tolerance']})" if r["tolerance"] else ""
+            lines.append(f"| {c['key']} | {_plain(r['quantity'])} | {_plain(r['paper'])} | "
+                         f"{_plain(r['value'])}{unit} | {r['verdict']}{rule} |")  # fmt: skip
+    lines += ["", README_END]
+    return "\n".join(lines) + "\n"
+
+
+def update_readme(readme, report_json):
+    """Replace the README's generated block by the one of a ``reproduce.json`` file."""
+    text = Path(readme).read_text()
+    i, j = text.index(README_START), text.index(README_END) + len(README_END) + 1
+    block = readme_block(json.loads(Path(report_json).read_text()))
+    Path(readme).write_text(text[:i] + block + text[j:])

@@ -1,107 +1,94 @@
 """Section 3.2: adaptive obstacle avoidance (Table II, Eq. (20)–(21))."""
 
+import numpy as np
+
 from .. import plots
+from ..errors import PoseError
+from ..obstacles import Obstacle
 from .animation import animate
-from .verdicts import Case, compare, sim
+from .avoidance_cases import avoidance_rows, margin_sweep, run_case
+from .replay import replay_html
+from .verdicts import EXPLAINED, Case, Row, sim
 
 
-def avoidance_rows(c, name, label, paper_torque=None, goal_reachable=True, torque_note=""):
-    """Append the clearance, torque and error rows of one avoidance case to ``c``."""
-    sc, on = sim(name)
-    _, off = sim(name, avoidance=False)
-    o_on, o_off = on.summary["obstacles"], off.summary["obstacles"]
-    paper = sc.paper
-    c.rows.append(
-        compare(
-            f"min clearance without avoidance ({label})",
-            paper.get("min_clearance_without"),
-            round(o_off["min_clearance"], 4),
-            "m",
-            ok=(o_off["min_clearance"] <= 0) if "min_clearance_without" in paper else None,
-            tolerance="collides (≤ 0)",
-            note="signed: negative is penetration (the paper clamps at 0)",
-        )
+def _o2_sqrt2_row():
+    """The printed O2 (with √2) cannot be run: where it lies against the start sphere."""
+    sc, _ = sim("sec32-ee-o2", avoidance=False)
+    c = np.array([0.009, 0.047, 0.339]) * np.sqrt(2)
+    gap = np.linalg.norm(c - sc.start[:3]) - sc.robot.ee_radius - 0.025
+    try:
+        sc.with_changes(obstacles=(Obstacle.static(c, 0.025),))
+        note = "runs"
+    except PoseError as exc:
+        note = f"refused: {exc}"
+    return Row(
+        "O2 as printed, [0.009, 0.047, 0.339]·√2: start clearance",
+        "a bypass (Fig. 6 b)",
+        round(float(gap), 4),
+        "m",
+        "",
+        EXPLAINED,
+        f"{note}; the printed point lies inside the end-effector sphere at t = 0, so the case "
+        "is run without the √2 (4 mm from the start) and reported as a qualitative one",
+        headline=True,
     )
-    c.rows.append(
-        compare(
-            f"min clearance with avoidance ({label})",
-            paper.get("min_clearance_with"),
-            round(o_on["min_clearance"], 4),
-            "m",
-            ok=o_on["min_clearance"] >= 0.025 if "min_clearance_with" in paper else None,
-            tolerance="≥ 0.025 m (paper: about 3 cm)",
-            note=f"end-effector {o_on['min_ee_clearance']:+.4f} m, cables "
-            f"{o_on['min_cable_clearance']:+.4f} m",
-        )
-    )
-    inc = on.summary["peak_torque"] / off.summary["peak_torque"] - 1
-    c.rows.append(
-        compare(
-            f"peak |τ| increase with avoidance ({label})",
-            paper_torque,
-            round(inc, 3),
-            "",
-            tol=0.1 if paper_torque is not None else None,
-            note=f"{off.summary['peak_torque']:.3f} → {on.summary['peak_torque']:.3f} "
-            "N·m over the whole run" + torque_note,
-        )
-    )
-    err, err0 = on.summary["final_position_error_norm"], off.summary["final_position_error_norm"]
-    c.rows.append(
-        compare(
-            f"final error added by avoidance ({label})",
-            0.0 if goal_reachable else None,
-            round(err - err0, 4),
-            "m",
-            tol=0.005 if goal_reachable else None,
-            note=f"{err:.4f} m with, {err0:.4f} m without (the payload sag)"
-            if goal_reachable
-            else "the goal lies inside the obstacle's reach: not reachable",
-        )
-    )
-    return sc, on, off
 
 
 def case_sec32(out):
     c = Case(
         "sec32",
         "Section 3.2 — adaptive obstacle avoidance (Table II, Eq. (20)–(21))",
-        "Guarded avoidance law (the paper's Eq. (8)–(17) with the changes listed under "
-        "Deviations); Table II: Q_o = 10, R_o = 1, α = 50·d (capped at RR), RR = 0.2 m, "
-        "r_o = 0.025 m; load as Section 3.1.",
+        "Table II: Q_o = 10, R_o = 1, α = 50·d, RR = 0.2 m, r_o = 0.025 m; load as Section 3.1. "
+        "Each case under three laws: the paper's Eq. (8)–(17) as printed, the same with α(d) "
+        "capped at RR, and the guarded law (its changes under Deviations). Torque increase: "
+        "peak |τ| while the avoidance acted, with against without avoidance.",
     )
-    sc1, on1, off1 = avoidance_rows(c, "sec32-ee-o1", "O1", 0.10, goal_reachable=False)
-    o2_note = "; O2's start clearance is only 4 mm without the printed √2"
-    avoidance_rows(c, "sec32-ee-o2", "O2 (no √2)", 0.10, torque_note=o2_note)
-    sc3, on3, off3 = avoidance_rows(c, "sec32-cable", "cable", None)
+    o1 = avoidance_rows(c, run_case("sec32-ee-o1"), "O1", 0.10, goal_reachable=False)
+    c.rows.append(_o2_sqrt2_row())
+    avoidance_rows(c, run_case("sec32-ee-o2"), "O2 without √2", 0.10)
+    cab = avoidance_rows(c, run_case("sec32-cable"), "cable", None)
+    sweeps = {
+        label: margin_sweep(name)
+        for label, name in (
+            ("O1", "sec32-ee-o1"),
+            ("cable", "sec32-cable"),
+            ("fixed (3.3)", "sec33-fixed"),
+        )
+    }
+    plots.plot_clearance_vs_margin(sweeps, out / "clearance_vs_margin.png")
+    sc1, sc3 = o1.scenario, cab.scenario
+    g1, g3 = o1.on["guarded"], cab.on["guarded"]
     plots.plot_paths_3d(
-        [("avoidance on", on1), ("avoidance off", off1)], out / "fig6a_paths_o1.png", sc1
-    )
+        [("guarded law", g1), ("paper's law", o1.on["paper"]), ("avoidance off", o1.off)],
+        out / "fig6a_paths_o1.png", sc1, title="Fig. 6 (a): O1, paths",
+    )  # fmt: skip
     plots.plot_paths_3d(
-        [("avoidance on", on3), ("avoidance off", off3)], out / "fig6c_paths_cable.png", sc3
-    )
+        [("guarded law", g3), ("paper's law", cab.on["paper"]), ("avoidance off", cab.off)],
+        out / "fig6c_paths_cable.png", sc3, title="Fig. 6 (c–d): cable obstacle, paths",
+    )  # fmt: skip
     plots.plot_torques(
-        [("O1, avoidance on", on1), ("O1, avoidance off", off1)],
-        out / "fig7_left_torques_o1.png",
-        robot=sc1.robot,
-        t_max=3.0,
-    )
+        [("O1, guarded law", g1), ("O1, avoidance off", o1.off)],
+        out / "fig7_left_torques_o1.png", robot=sc1.robot, t_max=3.0,
+        title="Fig. 7 (left): motor torques, O1",
+    )  # fmt: skip
     plots.plot_torques(
-        [("cable, avoidance on", on3), ("cable, avoidance off", off3)],
-        out / "fig7_right_torques_cable.png",
-        robot=sc3.robot,
-        t_max=3.0,
-    )
+        [("cable, guarded law", g3), ("cable, avoidance off", cab.off)],
+        out / "fig7_right_torques_cable.png", robot=sc3.robot, t_max=3.0,
+        title="Fig. 7 (right): motor torques, cable case",
+    )  # fmt: skip
     plots.plot_clearance(
-        [("O1 on", on1), ("O1 off", off1), ("cable on", on3), ("cable off", off3)],
-        out / "clearance_sec32.png",
-    )
+        [("O1 guarded", g1), ("O1 paper", o1.on["paper"]), ("O1 off", o1.off),
+         ("cable guarded", g3), ("cable paper", cab.on["paper"]), ("cable off", cab.off)],
+        out / "clearance_sec32.png", title="Clearance to the obstacles, Section 3.2",
+    )  # fmt: skip
     c.figures += [
-        ("Fig. 6 (a): O1, paths with and without avoidance", "fig6a_paths_o1.png"),
+        ("Fig. 6 (a): O1, paths under each law and without avoidance", "fig6a_paths_o1.png"),
         ("Fig. 6 (c–d): cable obstacle", "fig6c_paths_cable.png"),
         ("Fig. 7 (left): torques, O1", "fig7_left_torques_o1.png"),
         ("Fig. 7 (right): torques, cable case", "fig7_right_torques_cable.png"),
-        ("Clearance against time", "clearance_sec32.png"),
+        ("Clearance against time (the minimum marked)", "clearance_sec32.png"),
+        ("Guarded law: minimum clearance against its margin", "clearance_vs_margin.png"),
     ]
-    c.animation = animate(sc1, on1, out / "sec32_o1.gif")
+    c.animation = animate(sc1, g1, out / "sec32_o1.gif")
+    c.replays.append(replay_html(sc1, g1, "replay-sec32-o1", title="O1, guarded law"))
     return c

@@ -2,7 +2,8 @@
 
 from .. import plots
 from .animation import animate
-from .sec32 import avoidance_rows
+from .avoidance_cases import avoidance_rows, bypass_window, run_case, windowed_peak
+from .replay import replay_html
 from .verdicts import Case, compare
 
 
@@ -11,13 +12,17 @@ def case_sec33(out):
         "sec33",
         "Section 3.3 — moving obstacle (Table III, Eq. (22))",
         "Moving obstacle X_o(t) = [−0.032, −0.11, 0.22]·t/0.5 across the Eq. (18) path; "
-        "Table III gains; fixed-obstacle comparison at the moving one's t = 0.5 s position.",
+        "Table III gains; the fixed obstacle (not printed) 0.10 m off the unobstructed path, "
+        "0.10 m along it, so that the goal lies outside its safety sphere. Three laws as in "
+        "3.2; the moving/fixed comparison uses the guarded law's torque increase.",
     )
-    scm, onm, offm = avoidance_rows(c, "sec33-moving", "moving", None)
-    _, onf, offf = avoidance_rows(c, "sec33-fixed", "fixed", None)
-    more = (onm.summary["peak_torque"] / offm.summary["peak_torque"]) > (
-        onf.summary["peak_torque"] / offf.summary["peak_torque"]
-    )
+    mov = avoidance_rows(c, run_case("sec33-moving"), "moving", None)
+    fix = avoidance_rows(c, run_case("sec33-fixed"), "fixed", None)
+    scm, onm, offm = mov.scenario, mov.on["guarded"], mov.off
+    onf = fix.on["guarded"]
+    inc_m = windowed_peak(onm, bypass_window(onm)) / windowed_peak(offm, bypass_window(onm))
+    inc_f = windowed_peak(onf, bypass_window(onf)) / windowed_peak(fix.off, bypass_window(onf))
+    more = inc_m > inc_f
     c.rows.append(
         compare(
             "torque increase larger for the moving obstacle",
@@ -25,6 +30,9 @@ def case_sec33(out):
             bool(more),
             ok=bool(more),
             tolerance="same sign as the paper",
+            headline=True,
+            note=f"guarded law, peak |τ| while the avoidance acted: moving {inc_m - 1:+.1%}, "
+            f"fixed {inc_f - 1:+.1%}",
         )
     )
     plots.plot_paths_3d(
@@ -46,4 +54,7 @@ def case_sec33(out):
         ("Fig. 9 (right): torques, moving and fixed", "fig9_right_torques.png"),
     ]
     c.animation = animate(scm, onm, out / "sec33_moving.gif")
+    c.replays.append(
+        replay_html(scm, onm, "replay-sec33-moving", title="moving obstacle, guarded law")
+    )
     return c

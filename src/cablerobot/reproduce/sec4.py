@@ -1,20 +1,60 @@
 """Section 4: the Dynamic Load Carrying Capacity, simple case (4.1) and with an obstacle (4.2)."""
 
 from .. import plots
-from ..dlcc import dlcc, static_goal_bound
+from ..dlcc import dlcc, optimize_gains, static_bound_near_goal, static_goal_bound
 from ..scenario_file import load_scenario
 from ..simulation import simulate
 from .animation import animate
-from .verdicts import Case, compare
+from .verdicts import NOT_COMPARABLE, Case, compare
 
 _DLCC_RUNS = {}
 
 
-def _dlcc_of(name):
-    """DLCC of a bundled scenario to 0.01 kg, computed once per ``reproduce`` process."""
-    if name not in _DLCC_RUNS:
-        _DLCC_RUNS[name] = dlcc(load_scenario(name), resolution=0.01)
-    return _DLCC_RUNS[name]
+def _dlcc_of(name, **reading):
+    """DLCC of a bundled scenario to 0.01 kg under a reading (:func:`cablerobot.dlcc.dlcc`'s
+    ``torque`` and ``model_knows``), computed once per ``reproduce`` process."""
+    key = (name, tuple(sorted(reading.items())))
+    if key not in _DLCC_RUNS:
+        _DLCC_RUNS[key] = dlcc(load_scenario(name), resolution=0.01, **reading)
+    return _DLCC_RUNS[key]
+
+
+#: the readings of Section 4 the report compares (label, dlcc keyword arguments)
+READINGS = (
+    ("known load, whole Eq. (2) torque", {}),
+    ("model without the payload", {"model_knows": False}),
+    ("motor line on r·T only", {"torque": "rT"}),
+)
+
+
+def _readings_rows(c, cases):
+    """DLCC of each case under each reading, and the reading nearest each paper value."""
+    for name, label, paper in cases:
+        values = []
+        for reading, kw in READINGS:
+            res = _dlcc_of(name, **kw)
+            b = res.binding
+            values.append((abs(res.dlcc - paper), reading, res.dlcc))
+            c.rows.append(
+                compare(
+                    f"DLCC reading: {label}, {reading}",
+                    paper,
+                    round(res.dlcc, 3),
+                    "kg",
+                    tol=0.1,
+                    note=f"binding: {b.describe()}" if b else "no violation in range",
+                )
+            )
+        gap, reading, value = min(values)
+        c.rows.append(
+            compare(
+                f"reading nearest the paper's {paper} kg ({label})",
+                None,
+                reading,
+                headline=True,
+                note=f"{value:.3f} kg, {gap:.3f} kg from the paper's",
+            )
+        )
 
 
 def _dlcc_rows(c, name, label, paper, note=""):
@@ -28,6 +68,7 @@ def _dlcc_rows(c, name, label, paper, note=""):
             round(res.dlcc, 3),
             "kg",
             tol=0.1,
+            headline=True,
             note=(f"binding: {b.describe()}" if b else "no violation in range")
             + (f"; {note}" if note else ""),
         )
@@ -63,17 +104,50 @@ def case_sec41(out):
             note="τ_s / (r T/m) − m_ee: the optimised DLCC meets it",
         )
     )
-    ratio = ro.dlcc / rb.dlcc if rb.dlcc > 0 else float("inf")
+    near = static_bound_near_goal(sco)
     c.rows.append(
         compare(
-            "optimised / baseline DLCC ≥ 1.5",
-            True,
-            bool(ratio >= 1.5),
-            ok=ratio >= 1.5,
-            tolerance="≥ 1.5",
-            note=f"{ro.dlcc:.3f} kg against {rb.dlcc:.3f} kg",
+            "static-torque bound on the 1 cm error sphere around the goal",
+            None,
+            round(near, 3),
+            "kg",
+            note="a run may end anywhere within R_e: where the final point is tangent to the "
+            "error sphere (the paper's Section 4) the payload can reach this",
+            headline=True,
         )
     )
+    if rb.dlcc > 0:
+        ratio = ro.dlcc / rb.dlcc
+        note = f"{ro.dlcc:.3f} kg against {rb.dlcc:.3f} kg"
+        row = compare("optimised / baseline DLCC ≥ 1.5", True, round(ratio, 3), ok=ratio >= 1.5,
+                      tolerance="≥ 1.5", note=note)  # fmt: skip
+    else:
+        row = compare(
+            "optimised / baseline DLCC ≥ 1.5", True, None,
+            note=f"the baseline's DLCC is 0 (binding: {rb.binding.describe()}): no ratio can "
+            f"be formed; optimised {ro.dlcc:.3f} kg",
+        )  # fmt: skip
+        row.verdict = NOT_COMPARABLE
+    c.rows.append(row)
+    # a small gain search under the reading nearest the paper's baseline (the line on r·T)
+    gs = optimize_gains(load_scenario("sec41-table4"), qz=(25.0, 100.0), qo=(1.0, 5.0),
+                        qv=(1.0, 10.0), resolution=0.1, torque="rT")  # fmt: skip
+    w = gs.best
+    c.rows.append(
+        compare(
+            "DLCC of a gain search with the motor line on r·T (8 weight sets)",
+            4.0,
+            round(gs.best_dlcc, 3),
+            "kg",
+            tol=0.1,
+            note=f"best q_pos = {w.q_pos.tolist()}, q_vel = {w.q_vel.tolist()}; the paper's "
+            "optimised gains (Table IV) are printed, its search is not",
+            headline=True,
+        )
+    )
+    _readings_rows(c, [("sec41-table4", "printed Table IV gains", 4.0),
+                       ("sec41-baseline", "Table I baseline", 1.3),
+                       ("sec41-optimized", "gain search", 4.0)])  # fmt: skip
     at = simulate(sco, payload=ro.dlcc, warn=False)
     plots.plot_error_bound(at, sco.goal, 0.01, out / "fig11_error_bound.png")
     plots.plot_torque_envelope(
@@ -106,14 +180,17 @@ def case_sec42(out):
         "obstacle: the accuracy constraint cannot hold at any load",
     )
     scm, rm = _dlcc_rows(c, "sec42-midpath", "obstacle mid-path, optimised gains", 2.5)
+    _readings_rows(c, [("sec42-midpath", "obstacle mid-path", 2.5)])
     simple = _dlcc_of("sec41-optimized")
+    lower = rm.dlcc < simple.dlcc - max(rm.resolution, simple.resolution)
     c.rows.append(
         compare(
             "obstacle lowers the DLCC",
             True,
-            bool(rm.dlcc < simple.dlcc),
-            ok=rm.dlcc < simple.dlcc,
-            tolerance="lower than the simple case",
+            bool(lower),
+            ok=lower,
+            tolerance="lower than the simple case by more than the 0.01 kg resolution",
+            headline=True,
             note=f"{rm.dlcc:.3f} kg against {simple.dlcc:.3f} kg; the paper: 30 % "
             "lower, here the end point's static torque binds in both",
         )

@@ -14,6 +14,7 @@ import numpy as np
 from .. import plots
 from ..scenario_file import load_scenario
 from ..simulation import simulate
+from .replay import replay_html
 from .verdicts import Case, compare, rounded
 
 #: noise seeds of the band drawn around the experiment-like run
@@ -64,6 +65,7 @@ def _regulation(c, out):
             "m",
             ok=rms < 0.1 * travel,
             tolerance=f"RMS position difference < 10 % of the {travel:.3f} m travel",
+            headline=True,
         )
     )
     lag = _time_to(exp, sc.goal, sc.start, 0.5) - _time_to(sim, sc.goal, sc.start, 0.5)
@@ -76,6 +78,7 @@ def _regulation(c, out):
             "s",
             ok=lag > 0,
             tolerance="half-way time later in the experiment-like run",
+            headline=True,
             note=f"duty at ±1 (PWM saturated) {100 * saturated:.1f} % of the samples: "
             "Table VI's 15.7 rad/s no-load speed caps the Table I gains",
         )
@@ -89,6 +92,7 @@ def _regulation(c, out):
             "N",
             ok=T1 > T0,
             tolerance="mean load-cell reading higher at the end than at the start",
+            headline=True,
         )
     )
     w = np.abs(exp.omega).max(axis=1)
@@ -100,6 +104,7 @@ def _regulation(c, out):
             "",
             ok=w[exp.t >= 5.0].max() < 0.1 * w.max(),
             tolerance="largest drum speed after 5 s < 10 % of the run's peak",
+            headline=True,
         )
     )
     # the named causes of the vibration around the simulated mean: switch each off in turn
@@ -123,6 +128,7 @@ def _regulation(c, out):
             "N",
             ok=base > 0.05,
             tolerance="RMS of load cell − continuous tension after 1 s > 0.05 N",
+            headline=True,
             note="; ".join(parts),
         )
     )
@@ -138,9 +144,9 @@ def _regulation(c, out):
             note="every seed converges" if finals.max() < 0.01 else "",
         )
     )
-    plots.plot_band_pose(
-        [("continuous simulation", sim), ("experiment-like, seed 0", exp)], band,
-        out / "fig16_sec5_pose.png", goal=sc.goal,
+    plots.plot_pose(
+        [("continuous simulation", sim), ("experiment-like, seed 0", exp)],
+        out / "fig16_sec5_pose.png", goal=sc.goal, band=band,
         title="Section 5.1: pose, continuous against experiment-like (paper Fig. 16)",
     )  # fmt: skip
     plots.plot_tensions_speeds(
@@ -169,6 +175,7 @@ def _obstacle(c, out):
             "m",
             ok=off < 0 < on,
             tolerance="without avoidance the sphere is struck (< 0), with it cleared (> 0)",
+            headline=True,
             note=f"continuous run with avoidance {on_sim:+.4f} m",
         )
     )
@@ -193,6 +200,8 @@ def _obstacle(c, out):
         [("continuous", sim), ("experiment-like", exp)], out / "fig20_sec5_obstacle.png",
         title="Section 5.2: load cells and motor speeds with the obstacle (paper Fig. 20)",
     )  # fmt: skip
+    c.replays.append(replay_html(sc, exp, "replay-sec5-obstacle",
+                                 title="Section 5.2, experiment-like run"))  # fmt: skip
     c.figures += [
         ("Fig. 18–19: paths past the obstacle", "fig18_sec5_paths_obstacle.png"),
         ("Fig. 20: load cells and drum speeds with the obstacle", "fig20_sec5_obstacle.png"),

@@ -1,7 +1,10 @@
 """Rows, verdicts and cases of the reproduction report.
 
-A :class:`Row` compares one quantity with the paper; its verdict says whether the same quantity
-in the same setting lies within a stated tolerance.
+A :class:`Row` compares one quantity with the paper. Its verdict: ``reproduced`` only for the
+same quantity in the same setting within the tolerance the row states; ``differs`` with the
+number and its cause in the note; ``explained`` where the paper contradicts itself (the note
+says how); ``not comparable`` where the paper gives no value, or the value is one the project's
+own design sets (a margin, a limit).
 """
 
 import warnings
@@ -14,6 +17,9 @@ from ..scenario_file import load_scenario
 from ..simulation import simulate
 
 REPRODUCED, DIFFERS, NOT_COMPARABLE = "reproduced", "differs", "not comparable"
+#: the paper contradicts itself or its own geometry here: the row says how
+EXPLAINED = "explained"
+VERDICTS = (REPRODUCED, DIFFERS, EXPLAINED, NOT_COMPARABLE)
 
 
 @dataclass
@@ -28,9 +34,11 @@ class Row:
     verdict: str = NOT_COMPARABLE
     note: str = ""
     difference: object = None
+    headline: bool = False  #: shown in the README's table (generated from the report)
 
 
-def compare(quantity, paper, value, unit="", tol=None, note="", ok=None, tolerance=""):
+def compare(quantity, paper, value, unit="", tol=None, note="", ok=None, tolerance="",
+            headline=False):  # fmt: skip
     """A :class:`Row`; verdict by ``|value − paper| ≤ tol`` or by an explicit ``ok``."""
     diff = None
     if isinstance(paper, bool) or isinstance(value, bool):
@@ -50,7 +58,7 @@ def compare(quantity, paper, value, unit="", tol=None, note="", ok=None, toleran
         tolerance = tolerance or f"±{tol:g} {unit}".strip()
     else:
         verdict = NOT_COMPARABLE
-    return Row(quantity, paper, value, unit, tolerance, verdict, note, diff)
+    return Row(quantity, paper, value, unit, tolerance, verdict, note, diff, headline)
 
 
 @dataclass
@@ -64,6 +72,7 @@ class Case:
     figures: list = field(default_factory=list)  # (caption, file name)
     animation: str | None = None
     seconds: float = 0.0
+    replays: list = field(default_factory=list)  #: HTML fragments for report.html only
 
 
 def rounded(x, n=4):
@@ -71,9 +80,10 @@ def rounded(x, n=4):
     return None if x is None else (np.round(np.asarray(x, float), n).tolist())
 
 
-def sim(name, **kw):
-    """A bundled scenario and its run, with slack warnings silenced (the report lists them)."""
-    sc = load_scenario(name)
+def sim(scenario, **kw):
+    """A scenario (bundled name or :class:`~cablerobot.scenario.Scenario`) and its run, with
+    slack warnings silenced (the report lists them)."""
+    sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SlackCableWarning)
         return sc, simulate(sc, warn=False, **kw)
