@@ -34,6 +34,7 @@ from .integrator import (
     STATUS_PLANT_SINGULAR,
     all_finite,
     log_buffers,
+    record_sample,
     sample_stop,
     step_stop,
 )
@@ -151,6 +152,7 @@ def run_digital_loop(y0, plant, model_hat, dist, X_goal, K, obstacles, avoid, lo
     cmd = np.zeros(n)
     sat = np.zeros(n)
     T_meas = np.zeros(n)
+    tau_log = np.empty(n)
     residual = 0.0
     t_outer = 0.0
     y = y0.copy()
@@ -242,25 +244,14 @@ def run_digital_loop(y0, plant, model_hat, dist, X_goal, K, obstacles, avoid, lo
         if status != STATUS_OK:
             k -= 1
             break
-        logs.X[k] = X
-        logs.Xd[k] = Xd
-        logs.Xdd[k] = k1[6:12]
-        logs.q[k] = q
-        logs.T[k] = T
-        logs.T_cmd[k] = Tc
         for i in range(n):
-            logs.tau[k, i] = motor_torque(hw, i, cmd[i], motor_side[1][i])
+            tau_log[i] = motor_torque(hw, i, cmd[i], motor_side[1][i])
             dlogs.beta_ref[k, i] = beta_ref0[i] + betad_ref0[i] * s + 0.5 * betadd_cmd[i] * s * s
-        logs.omega[k] = betad
-        logs.wrench_residual[k] = residual
         if n_obs > 0:
             scene_geometry_into(X, k * dt, plant.anchors, plant.attachments, obstacles, geo_true)
             clearances_into(X, geo_true, obstacles.radius, avoid.ee_radius, ce, cc)
-            logs.ee_clearance[k] = ce
-            logs.cable_clearance[k] = cc
-        logs.ee_active[k] = work.ee_active
-        logs.cable_active[k] = work.cable_active
-        logs.setpoints[k] = work.setpoints
+        record_sample(logs, k, X, Xd, k1[6:12], q, T, Tc, tau_log, betad, residual, work, n_obs,
+                      ce, cc)  # fmt: skip
         dlogs.X_est[k] = X_est
         dlogs.Xd_est[k] = Xd_est
         dlogs.command[k] = cmd

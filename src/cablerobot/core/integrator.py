@@ -98,6 +98,26 @@ def _rk4_step(X, Xd, a1, cmd, dt, model, kind):
 
 
 @njit(cache=True, inline="always")
+def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, n_obs, ce, cc):
+    """Write row ``k`` of every log (clearances ``ce``, ``cc`` only with obstacles)."""
+    logs.X[k] = X
+    logs.Xd[k] = Xd
+    logs.Xdd[k] = Xdd
+    logs.q[k] = q
+    logs.T[k] = T
+    logs.T_cmd[k] = Tc
+    logs.tau[k] = tau
+    logs.omega[k] = omega
+    logs.wrench_residual[k] = residual
+    if n_obs > 0:
+        logs.ee_clearance[k] = ce
+        logs.cable_clearance[k] = cc
+    logs.ee_active[k] = work.ee_active
+    logs.cable_active[k] = work.cable_active
+    logs.setpoints[k] = work.setpoints
+
+
+@njit(cache=True, inline="always")
 def sample_stop(loop, n_obs, ce, cc, T):
     """Stop rule after a sample is logged: a collision or a slack cable (``STATUS_OK``: go on)."""
     if loop.stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
@@ -250,28 +270,16 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
             # nothing computed at this sample is trustworthy: the logs end one row earlier
             k -= 1
             break
-        logs.X[k] = X
-        logs.Xd[k] = Xd
-        logs.Xdd[k] = a
-        logs.q[k] = q
-        logs.T[k] = T
-        logs.T_cmd[k] = Tc
         omega = drum_speeds(matvec(S, Xd), r)
         if plant_kind == PLANT_TENSION:
             # Eq. (2) with the drum motion that the tensions actually produce
             betadd = drum_speeds(matvec(S, a) + bias, r)
-            logs.tau[k] = motor_torques(T, betadd, omega, r, plant.drum_inertia, plant.viscous)
+            tau_log = motor_torques(T, betadd, omega, r, plant.drum_inertia, plant.viscous)
         else:
-            logs.tau[k] = tau
-        logs.omega[k] = omega
+            tau_log = tau
         if n_obs > 0:
             clearances_into(X, geometry, obstacles.radius, avoid.ee_radius, ce, cc)
-            logs.ee_clearance[k] = ce
-            logs.cable_clearance[k] = cc
-        logs.ee_active[k] = work.ee_active
-        logs.cable_active[k] = work.cable_active
-        logs.setpoints[k] = work.setpoints
-        logs.wrench_residual[k] = residual
+        record_sample(logs, k, X, Xd, a, q, T, Tc, tau_log, omega, residual, work, n_obs, ce, cc)
         status = sample_stop(loop, n_obs, ce, cc, T)
         if status != STATUS_OK or k == n_steps:
             break
