@@ -50,3 +50,33 @@ def test_help_on_every_command(cmd):
         [sys.executable, "-m", "cablerobot", *cmd, "--help"], capture_output=True, text=True
     )
     assert out.returncode == 0 and "usage: cablerobot" in out.stdout
+
+
+def test_a_closed_pipe_is_not_a_traceback():
+    out = subprocess.run(
+        f"{sys.executable} -m cablerobot scenarios | head -n 1", shell=True, capture_output=True,
+        text=True, timeout=300,
+    )  # fmt: skip
+    assert out.stdout.count("\n") == 1
+    assert "Traceback" not in out.stderr and "BrokenPipe" not in out.stderr
+
+
+def test_internal_errors_have_their_own_exit_code(monkeypatch, capsys):
+    import cablerobot.cli as cli
+
+    def boom(args):
+        raise RuntimeError("deliberate")
+
+    monkeypatch.setattr(cli, "_cmd_robots", boom)
+    parser = cli.build_parser
+    monkeypatch.setattr(cli, "build_parser", lambda: _with(parser(), boom))
+    assert cli.main(["robots"]) == cli.EXIT_INTERNAL
+    assert "internal error" in capsys.readouterr().err
+    assert cli.main(["simulate", "no-such-scenario"]) == cli.EXIT_BAD_INPUT
+
+
+def _with(parser, func):
+    """The parser with the ``robots`` command bound to ``func``."""
+    for action in parser._subparsers._group_actions:
+        action.choices["robots"].set_defaults(func=func)
+    return parser

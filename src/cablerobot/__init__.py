@@ -13,6 +13,7 @@ Examples
 6
 """
 
+from .dlcc import dlcc, optimize_gains
 from .errors import CableRobotError, ConfigError, ControllerError, PoseError, SlackCableWarning
 from .regulator import LQRSettings, PDSettings, lqr_gain
 from .robot import Robot
@@ -34,8 +35,10 @@ __all__ = [
     "Robot",
     "Scenario",
     "SlackCableWarning",
+    "dlcc",
     "load_robot",
     "load_scenario",
     "lqr_gain",
+    "optimize_gains",
     "simulate",
 ]

@@ -5,7 +5,9 @@ and writes ``results.csv``, ``summary.json`` and figures.
 """
 
 import argparse
+import os
 import sys
+import traceback
 import warnings
 from pathlib import Path
 
@@ -13,6 +15,9 @@ import numpy as np
 
 from . import __version__
 from .errors import CableRobotError, ConfigError, SlackCableWarning
+
+#: exit codes: 0 success, 1 a run whose verdict fails, 2 bad input, 3 an internal error
+EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 1, 2, 3
 
 
 def _cmd_scenarios(args):
@@ -463,12 +468,26 @@ def build_parser():
 
 def main(argv=None):
     """Entry point of the ``cablerobot`` console script."""
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")  # files only: no window, whatever the machine offers
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except CableRobotError as exc:
         print(f"cablerobot: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        # the reader went away (``cablerobot scenarios | head``): not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    except Exception:
+        traceback.print_exc()
+        print("cablerobot: internal error (a bug: please report it with the traceback above)",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

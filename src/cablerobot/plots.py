@@ -1,11 +1,10 @@
-"""Figures of the paper's kinds, drawn with matplotlib's non-interactive backend.
+"""Figures of the paper's kinds.
 
-Each function takes labelled results, draws one figure and writes it to ``path`` (PNG).
+Each function takes labelled results, draws one figure and writes it to ``path`` (PNG). The
+module leaves matplotlib's backend as it finds it (a notebook keeps its own); the command line
+chooses the non-interactive one.
 """
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 

@@ -148,6 +148,10 @@ class Robot:
                 "attachments leave some motion unconstrained"
             )
 
+    def __repr__(self):
+        return (f"Robot(name={self.name!r}, cables={self.n_cables}, mass={self.mass:g} kg, "
+                f"gravity={self.gravity.tolist()})")  # fmt: skip
+
     # -- basic properties -------------------------------------------------------------------
 
     @property

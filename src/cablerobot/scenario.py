@@ -199,6 +199,18 @@ class Scenario:
         """Controller period in integration steps."""
         return round(self.hold / self.dt)
 
+    def __repr__(self):
+        extra = []
+        if self.obstacles:
+            extra.append(f"obstacles={len(self.obstacles)}")
+        if self.digital is not None:
+            extra.append("digital")
+        start, goal = np.round(self.start, 4).tolist(), np.round(self.goal, 4).tolist()
+        return (f"Scenario(name={self.name!r}, robot={self.robot.name!r}, start={start}, "
+                f"goal={goal}, "
+                f"duration={self.duration:g} s, payload={self.payload:g} kg"
+                + "".join(f", {e}" for e in extra) + ")")  # fmt: skip
+
     def loop(self):
         """The core's :class:`~cablerobot.core.integrator.Loop` of this scenario."""
         return Loop(

@@ -84,6 +84,13 @@ class Result:
     wrench_residual: np.ndarray = field(default_factory=lambda: np.zeros(0))
     digital: dict = field(default_factory=dict)
 
+    def __repr__(self):
+        s = self.summary
+        return (f"Result(scenario={s.get('scenario')!r}, status={s.get('status')!r}, "
+                f"samples={len(self.t)}, t_end={float(self.t[-1]):.3f} s, cables="
+                f"{self.tensions.shape[1]}, final_position_error="
+                f"{s.get('final_position_error_norm', float('nan')):.4g} m)")  # fmt: skip
+
     @property
     def ok(self):
         """True if the run completed (it may still have slack warnings)."""
