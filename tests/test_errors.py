@@ -150,3 +150,38 @@ def test_bad_arguments_to_model_functions():
         robot.forward_dynamics(robot.home_pose, np.zeros(6), [np.nan] * 6)
     with pytest.raises(cr.ConfigError, match="payload: must be non-negative"):
         robot.static_tensions(robot.home_pose, payload=-1)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("mass = 1.09", "mas = 1.09", r"end_effector.mass: required field is missing \(the table "
+         r"has 'mas': a typo\?\)"),
+        ("mass = 1.09", 'mass = "1_000"', r"end_effector.mass: expected numbers .* got '1_000'"),
+        ("radius = 0.0981495458", "radius = true", r"end_effector.radius: expected a number"),
+        ("inertia = [[0.0018, 0.0, 0.0]", "inertia = [[true, 0.0, 0.0]",
+         r"end_effector.inertia: expected numbers .* got True"),
+        ("[drums]", "[drums]\nradiuss = 0.1", r"unknown field\(s\) 'radiuss' \(did you mean "
+         r"'radius'\?\)"),
+    ],
+)  # fmt: skip
+def test_file_typos_and_wrong_types_name_the_field(tmp_path, old, new, message):
+    text = cr.presets.resolve("icasbot", "robots").read_text()
+    assert old in text
+    p = tmp_path / "robot.toml"
+    p.write_text(text.replace(old, new, 1))
+    with pytest.raises(cr.ConfigError, match=message):
+        cr.load_robot(p)
+
+
+def test_a_file_that_is_not_utf8_is_a_clear_error(tmp_path):
+    p = tmp_path / "latin1.toml"
+    p.write_bytes('name = "caf\xe9"\n'.encode("latin-1"))
+    with pytest.raises(cr.ConfigError, match="not UTF-8 text"):
+        cr.load_robot(p)
+
+
+def test_a_control_period_longer_than_the_run_is_refused():
+    sc = cr.load_scenario("sec31-qz50")
+    with pytest.raises(cr.ConfigError, match=r"control_period: .* longer than the run"):
+        sc.with_changes(duration=0.05, control_period=0.1)

@@ -118,6 +118,11 @@ class Scenario:
                 f"control_period: {self.control_period} s must be a whole multiple "
                 f"of dt = {self.dt} s"
             )
+        if self.control_period is not None and self.control_period > self.duration:
+            raise ConfigError(
+                f"control_period: {self.control_period} s is longer than the run "
+                f"({self.duration} s)"
+            )
         if self.duration < self.dt:
             raise ConfigError(
                 f"duration: {self.duration} s is shorter than one step dt = {self.dt} s"

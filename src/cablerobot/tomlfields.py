@@ -5,6 +5,7 @@ by name, and :meth:`Table.finish` raises on any key nobody asked for (a typo mus
 silently ignored). Error messages carry the file and the dotted key path.
 """
 
+import difflib
 import tomllib
 from pathlib import Path
 
@@ -21,8 +22,15 @@ def read_toml(path):
             return tomllib.load(fh)
     except FileNotFoundError as exc:
         raise ConfigError(f"{path}: file not found") from exc
+    except IsADirectoryError as exc:
+        raise ConfigError(f"{path}: is a folder, not a TOML file") from exc
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text (TOML files are UTF-8): {exc.reason} at "
+                          f"byte {exc.start}") from exc  # fmt: skip
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot be read: {exc.strerror}") from exc
 
 
 class Table:
@@ -57,7 +65,9 @@ class Table:
         if key in self.data:
             return self.data[key]
         if default is _MISSING:
-            raise ConfigError(f"{self.name(key)}: required field is missing")
+            near = difflib.get_close_matches(key, [k for k in self.data if k not in self.used], 1)
+            hint = f" (the table has {near[0]!r}: a typo?)" if near else ""
+            raise ConfigError(f"{self.name(key)}: required field is missing{hint}")
         return default
 
     def has(self, key):
@@ -101,7 +111,7 @@ class Table:
         unknown = sorted(set(self.data) - set(keys))
         if unknown:
             raise ConfigError(
-                f"{self.where}: unknown field(s) {', '.join(map(repr, unknown))}; "
+                f"{self.where}: unknown field(s) {_with_hints(unknown, keys)}; "
                 f"expected some of {', '.join(keys)}"
             )
 
@@ -118,4 +128,13 @@ class Table:
         """Raise :class:`ConfigError` if the table holds keys nobody read."""
         unknown = sorted(set(self.data) - self.used)
         if unknown:
-            raise ConfigError(f"{self.where}: unknown field(s) {', '.join(map(repr, unknown))}")
+            raise ConfigError(f"{self.where}: unknown field(s) {_with_hints(unknown, self.used)}")
+
+
+def _with_hints(unknown, known):
+    """``'mas' (did you mean 'mass'?), 'x'``: each unknown key with its nearest known one."""
+    out = []
+    for key in unknown:
+        near = difflib.get_close_matches(key, sorted(known), 1)
+        out.append(f"{key!r}" + (f" (did you mean {near[0]!r}?)" if near else ""))
+    return ", ".join(out)

@@ -33,6 +33,9 @@ def as_array(value, name, shape, *, positive=False, nonnegative=False):
     ConfigError
         If the value is not numeric, has the wrong shape, is not finite, or has the wrong sign.
     """
+    bad = _not_a_number(value)
+    if bad is not None:
+        raise ConfigError(f"{name}: expected numbers of shape {_fmt(shape)}, got {bad!r}")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -66,6 +69,19 @@ def per_item(value, name, n, *, positive=False, nonnegative=False):
         x = as_float(value, name, positive=positive, nonnegative=nonnegative)
         return np.full(n, x)
     return as_array(value, name, (n,), positive=positive, nonnegative=nonnegative)
+
+
+def _not_a_number(value):
+    """The first entry of ``value`` that is a string or a boolean (None if there is none):
+    numpy would read ``"1_000"`` as 1000 and ``true`` as 1, which a file never means."""
+    if isinstance(value, str | bytes | bool | np.bool_):
+        return value
+    if isinstance(value, list | tuple):
+        for v in value:
+            bad = _not_a_number(v)
+            if bad is not None:
+                return bad
+    return None
 
 
 def _fmt(shape):
