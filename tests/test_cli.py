@@ -9,9 +9,15 @@ from cablerobot.cli import main
 
 
 def test_simulate_writes_results_summary_and_figures(tmp_path, capsys):
-    assert main(["simulate", "sec31-qz5", "--out", str(tmp_path)]) == 0
+    # completed, but it ends 4.2 cm from its goal (the payload sag of Section 3.1): exit 1
+    assert main(["simulate", "sec31-qz5", "--out", str(tmp_path)]) == 1
     printed = capsys.readouterr().out
     assert "final pose" in printed and "peak torque" in printed
+    last = printed.strip().splitlines()[-1]
+    assert (
+        last
+        == "verdict       FAILED: accuracy at t = 10.000 s: final error 41.6 mm > R_e = 10.0 mm"
+    )
     header = (tmp_path / "results.csv").read_text().splitlines()[0].split(",")
     pose = ["x", "y", "z", "psi", "theta", "phi"]
     expected = ["t", *pose, *("d" + c for c in pose)]

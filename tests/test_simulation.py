@@ -3,6 +3,7 @@ import pytest
 import scipy.linalg
 
 import cablerobot as cr
+from cablerobot.verdict import torque_share
 
 
 @pytest.fixture(scope="module")
@@ -102,3 +103,22 @@ def test_divergence_ends_the_run_without_nan():
     assert r.summary["status"] in {"diverged", "singular"}
     assert "at t =" in r.summary["message"]
     assert r.t[-1] < 30.0
+
+
+def test_the_verdict_names_every_violated_limit():
+    import warnings
+
+    warnings.simplefilter("ignore")
+    ok = cr.simulate(cr.load_scenario("cogiro-regulation"))
+    assert ok.verdict["ok"] and ok.verdict["text"] == "ok"
+    # the paper's O1: a torque beyond the motor line, the goal inside the obstacle's keep-out
+    r = cr.simulate(cr.load_scenario("sec32-ee-o1"))
+    kinds = [v["constraint"] for v in r.verdict["violations"]]
+    assert r.ok and not r.verdict["ok"]
+    assert kinds[0] == "torque" and "accuracy" in kinds and kinds[-1] == "goal keep-out"
+    # the torque entry's motor, time and share agree with the logs
+    v = r.verdict["violations"][0]
+    k = round(v["time"] / 1e-3)
+    share = torque_share(cr.load_robot("icasbot"), r.torques[k : k + 1], r.omega[k : k + 1])
+    assert share[0, v["index"] - 1] == pytest.approx(v["value"]) and v["value"] > 1.0
+    assert np.all(torque_share(cr.load_robot("icasbot"), r.torques[:k], r.omega[:k]) <= 1.0)

@@ -193,7 +193,9 @@ def _cmd_simulate(args):
             peak = result.summary["peak_torque"] if avoid else other.summary["peak_torque"]
             print(f"torque        peak with avoidance / without: {peak / base - 1:+.1%}")
     print(f"wrote         {out}/")
-    return 0 if result.ok else 1
+    verdict = result.verdict
+    print(f"verdict       {verdict['text']}")
+    return 0 if verdict["ok"] else EXIT_RUN_FAILED
 
 
 def _cmd_dlcc(args):

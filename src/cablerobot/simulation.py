@@ -14,6 +14,7 @@ import numpy as np
 from .core import integrator
 from .core.digital_loop import run_digital_loop
 from .errors import SlackCableWarning
+from .verdict import run_verdict, torque_share
 
 _STATUS = {
     integrator.STATUS_OK: ("ok", "completed"),
@@ -92,8 +93,15 @@ class Result:
                 f"{s.get('final_position_error_norm', float('nan')):.4g} m)")  # fmt: skip
 
     @property
+    def verdict(self):
+        """The physical verdict (:func:`cablerobot.verdict.run_verdict`): ``ok``, every violated
+        limit with its time, cable and size, and one line of ``text``."""
+        return self.summary["verdict"]
+
+    @property
     def ok(self):
-        """True if the run completed (it may still have slack warnings)."""
+        """True if the run completed (the integration finished; see :attr:`verdict` for whether
+        hardware could have made it)."""
         return self.summary["status"] == "ok"
 
 
@@ -170,8 +178,10 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
     digital = {} if dlogs is None else {k: v[:m].copy() for k, v in dlogs._asdict().items()}
     if digital:
         summary["digital"] = summarize_digital(sc, t, digital, LT)
-    return Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary, avo, logs.wrench_residual,
-                  digital)  # fmt: skip
+    result = Result(t, LX, LV, LA, Lq, LT, LTc, Ltau, Lw, summary, avo, logs.wrench_residual,
+                    digital)  # fmt: skip
+    summary["verdict"] = run_verdict(sc, result)
+    return result
 
 
 def summarize_obstacles(sc, t, avo, avoidance_on):
@@ -264,22 +274,6 @@ def _first_negative(t, T):
         "first_time": float(t[rows[0]]),
         "cables": (np.flatnonzero(neg.any(axis=0)) + 1).tolist(),
     }
-
-
-def torque_share(robot, torques, omega):
-    """Each torque as a share of the DC-motor envelope bound in its own direction.
-
-    Returns
-    -------
-    ndarray, shape (k, n)
-        ``τ / upper(β̇)`` for ``τ ≥ 0``, ``τ / lower(β̇)`` for ``τ < 0``; above 1 means outside
-        the envelope (``inf`` where the bound is zero or has the wrong sign).
-    """
-    lo, hi = robot.torque_envelope(omega)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        share = np.where(torques >= 0, torques / hi, torques / lo)
-        bad = np.where(torques >= 0, hi <= 0, lo >= 0) & (torques != 0)
-    return np.where(bad, np.inf, np.nan_to_num(share, nan=0.0))
 
 
 def summarize(sc, t, X, Xd, Xdd, T, Tc, tau, omega, status):
