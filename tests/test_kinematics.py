@@ -57,3 +57,41 @@ def test_forward_kinematics_recovers_pose(X):
 def test_forward_kinematics_reports_unreachable_lengths():
     with pytest.raises(cr.PoseError, match="did not converge"):
         ROBOT.forward_kinematics(np.full(6, 0.01))
+
+
+def test_forward_kinematics_returns_canonical_angles():
+    import warnings
+
+    import cablerobot as cr
+
+    robot = cr.load_robot("icasbot")
+    X = np.array([0.02, -0.01, 0.3, 0.1, -0.2, 0.3])
+    q = robot.cable_lengths(X)
+    wound = X + np.array([0, 0, 0, 2 * np.pi, 0, -2 * np.pi])  # the same pose, turned round
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = robot.forward_kinematics(q, X_guess=wound)
+    np.testing.assert_allclose(got, X, atol=1e-9)
+
+
+def test_forward_kinematics_warns_when_far_from_its_guess():
+    import cablerobot as cr
+
+    robot = cr.load_robot("icasbot")
+    X = np.array([0.0, 0.0, 0.55, 0, 0, 0])
+    q = robot.cable_lengths(X)
+    with pytest.warns(cr.KinematicsWarning, match="from the guess"):
+        robot.forward_kinematics(q, X_guess=[0.0, 0.0, 0.1, 0, 0, 0], max_jump=0.1)
+
+
+def test_lqr_gain_can_return_the_riccati_solution_and_poles():
+    from cablerobot.regulator import lqr_gain
+
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    K, S, E = lqr_gain(A, B, np.diag([4.0, 1.0]), np.eye(1), full=True)
+    # closed form for the double integrator: k_p = √(q_p/r), k_d = √(q_v/r + 2 k_p)
+    np.testing.assert_allclose(K, [[2.0, np.sqrt(5.0)]], rtol=1e-12)
+    np.testing.assert_allclose(A.T @ S + S @ A - S @ B @ B.T @ S + np.diag([4.0, 1.0]), 0,
+                               atol=1e-12)  # fmt: skip
+    assert np.all(E.real < 0)

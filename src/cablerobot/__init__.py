@@ -14,7 +14,14 @@ Examples
 """
 
 from .dlcc import dlcc, optimize_gains
-from .errors import CableRobotError, ConfigError, ControllerError, PoseError, SlackCableWarning
+from .errors import (
+    CableRobotError,
+    ConfigError,
+    ControllerError,
+    KinematicsWarning,
+    PoseError,
+    SlackCableWarning,
+)
 from .regulator import LQRSettings, PDSettings, lqr_gain
 from .robot import Robot
 from .robot_file import load_robot
@@ -28,6 +35,7 @@ __all__ = [
     "CableRobotError",
     "ConfigError",
     "ControllerError",
+    "KinematicsWarning",
     "LQRSettings",
     "PDSettings",
     "PoseError",

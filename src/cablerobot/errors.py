@@ -19,3 +19,7 @@ class ControllerError(CableRobotError, ValueError):
 
 class SlackCableWarning(UserWarning):
     """A simulation commanded or produced a negative cable tension (a slack cable)."""
+
+
+class KinematicsWarning(UserWarning):
+    """Forward kinematics found a pose far from its guess: possibly another assembly mode."""

@@ -1,6 +1,8 @@
 """Writing results: ``results.csv`` and ``summary.json``."""
 
 import json
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -56,14 +58,33 @@ def result_table(result):
     return np.hstack(parts)
 
 
+def _atomic(path, write):
+    """Call ``write(tmp)`` on a temporary file beside ``path``, then move it into place.
+
+    An interrupted or concurrent run therefore never leaves a file that looks complete: the
+    name appears only when the whole content is there (``os.replace`` is atomic on one file
+    system), and two writers each replace the file whole.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 def write_csv(result, path):
-    """Write ``results.csv`` (header line, then one row per sample)."""
-    np.savetxt(
-        path, result_table(result), delimiter=",", header=",".join(csv_columns(result)),
+    """Write ``results.csv`` (header line, then one row per sample), atomically."""
+    _atomic(path, lambda tmp: np.savetxt(
+        tmp, result_table(result), delimiter=",", header=",".join(csv_columns(result)),
         comments="", fmt="%.9g",
-    )  # fmt: skip
+    ))  # fmt: skip
 
 
 def write_summary(summary, path):
-    """Write a summary dict as indented JSON."""
-    Path(path).write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    """Write a summary dict as indented JSON, atomically."""
+    text = json.dumps(summary, indent=2, allow_nan=False) + "\n"
+    _atomic(path, lambda tmp: Path(tmp).write_text(text))

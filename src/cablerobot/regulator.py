@@ -18,7 +18,7 @@ from .validation import per_item
 DOF_NAMES = ("x", "y", "z", "psi", "theta", "phi")
 
 
-def lqr_gain(A, B, Q, R):
+def lqr_gain(A, B, Q, R, *, full=False):
     """Continuous-time LQR gain ``K = R⁻¹ Bᵀ S`` with ``AᵀS + SA − SBR⁻¹BᵀS + Q = 0``.
 
     Parameters
@@ -29,10 +29,17 @@ def lqr_gain(A, B, Q, R):
         Symmetric positive semi-definite state weight.
     R : ndarray, shape (m, m)
         Symmetric positive definite input weight.
+    full : bool
+        Also return the Riccati solution and the closed-loop eigenvalues, as python-control's
+        ``lqr`` does.
 
     Returns
     -------
-    ndarray, shape (m, s)
+    K : ndarray, shape (m, s)
+    S : ndarray, shape (s, s)
+        With ``full``: the stabilising solution of the Riccati equation.
+    E : ndarray, shape (s,)
+        With ``full``: the eigenvalues of ``A − B K``.
 
     Raises
     ------
@@ -45,7 +52,10 @@ def lqr_gain(A, B, Q, R):
         raise ControllerError(
             f"LQR: the Riccati equation has no stabilising solution ({exc})"
         ) from exc
-    return np.linalg.solve(R, B.T @ S)
+    K = np.linalg.solve(R, B.T @ S)
+    if not full:
+        return K
+    return K, S, np.linalg.eigvals(A - B @ K)
 
 
 def error_system():

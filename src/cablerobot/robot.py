@@ -5,6 +5,7 @@ arrays to the compiled functions. Any number of cables ``n`` is accepted by the 
 6-DOF regulator needs ``n ≥ 6`` and S_J of rank 6 (:func:`controllability`).
 """
 
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -12,7 +13,8 @@ import numpy as np
 from .core import dynamics, kinematics, motors
 from .core import tension_distribution as td
 from .core.model import Model
-from .errors import ConfigError, PoseError
+from .core.rotation import euler_from_matrix, rotation_matrix
+from .errors import ConfigError, KinematicsWarning, PoseError
 from .validation import as_array, as_float
 
 #: |θ| above this is treated as the Euler-rate singularity θ = ±π/2 [rad]
@@ -230,8 +232,13 @@ class Robot:
         """Drum speeds ``β̇ = −q̇/r``, (n,) [rad/s] (Eq. (2))."""
         return motors.drum_speeds(self.length_rates(X, Xd), self.drum_radius)
 
-    def forward_kinematics(self, q, X_guess=None, *, tol=1e-12, max_iter=50):
+    def forward_kinematics(self, q, X_guess=None, *, tol=1e-12, max_iter=50, max_jump=None):
         """Pose from measured cable lengths, by Gauss–Newton on ``q(X) = q_meas``.
+
+        The angles returned are the canonical ones of the rotation found: ψ, φ in (−π, π],
+        θ in [−π/2, π/2]. Cable lengths may be shared by several poses (assembly modes); the
+        iteration finds the one its guess leads to, and a :class:`KinematicsWarning` says so
+        when that pose lies farther than ``max_jump`` from the guess.
 
         Parameters
         ----------
@@ -243,6 +250,9 @@ class Robot:
             Stop when the length residual's norm is below this [m].
         max_iter : int
             Iteration limit.
+        max_jump : float, optional
+            Distance [m] from the guess beyond which the result is suspected to be another
+            branch; default a quarter of the anchors' bounding-box diagonal.
 
         Returns
         -------
@@ -261,9 +271,10 @@ class Robot:
             raise PoseError(f"q: {n} cable lengths cannot fix the 6 DOF of the pose")
         X = check_pose(self.home_pose if X_guess is None else X_guess, "X_guess").copy()
         res = kinematics.cable_lengths(X, self.anchors, self.attachments) - q
+        guess = X.copy()
         for _ in range(max_iter):
             if np.linalg.norm(res) < tol:
-                return X
+                return self._fk_result(X, guess, res, max_jump)
             S = kinematics.jacobian(X, self.anchors, self.attachments)
             step = np.linalg.lstsq(S, -res, rcond=None)[0]
             lam = 1.0
@@ -278,12 +289,29 @@ class Robot:
                 break
             X, res = Xn, rn
         if np.linalg.norm(res) < max(tol, 1e-9):
-            return X
+            return self._fk_result(X, guess, res, max_jump)
         raise PoseError(
             "q: forward kinematics did not converge "
             f"(length residual {np.linalg.norm(res):.3e} m); "
             "the lengths may not be reachable, or the guess is too far"
         )
+
+    def _fk_result(self, X, guess, res, max_jump):
+        """Canonical angles, and a warning when the pose lies far from the guess."""
+        out = X.copy()
+        out[3:6] = euler_from_matrix(rotation_matrix(X[3:6]))
+        jump = float(np.linalg.norm(out[:3] - guess[:3]))
+        if max_jump is None:
+            max_jump = 0.25 * float(np.linalg.norm(np.ptp(self.anchors, axis=0)))
+        if jump > max_jump:
+            warnings.warn(
+                f"forward kinematics: the pose found lies {jump:.3g} m from the guess (length "
+                f"residual {np.linalg.norm(res):.1e} m); these lengths may belong to another "
+                "assembly mode than the one meant: give a closer X_guess",
+                KinematicsWarning,
+                stacklevel=3,
+            )
+        return out
 
     # -- dynamics ---------------------------------------------------------------------------
 
