@@ -86,3 +86,36 @@ def _with(parser, func):
     for action in parser._subparsers._group_actions:
         action.choices["robots"].set_defaults(func=func)
     return parser
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["campaign", "--runs", "0"],
+        ["campaign", "--runs", "-5"],
+        ["campaign", "--workers", "0", "--runs", "2"],
+        ["dlcc", "sec41-table4", "--accuracy", "0"],
+        ["dlcc", "sec41-table4", "--step", "-1"],
+    ],
+)
+def test_bad_numeric_options_are_bad_input(argv, capsys):
+    assert main(argv) == 2
+    assert "error:" in capsys.readouterr().err
+
+
+def test_optimize_honours_the_search_options(tmp_path, capsys):
+    out = tmp_path / "d"
+    argv = ["dlcc", "sec41-optimized", "--optimize", "--max-payload", "1.0", "--step", "0.5",
+            "--search-resolution", "0.25", "--resolution", "0.25", "--out", str(out),
+            "--no-figures"]  # fmt: skip
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    data = json.loads((out / "dlcc.json").read_text())
+    # every candidate searched within the ceiling, which binds here: the warning says so
+    assert all(row["dlcc"] <= 1.0 for row in data["gain_search"])
+    assert "search ceiling" in err
+    assert isinstance(data["optimized_controller"]["q_pos"][0], float)
+    import cablerobot as cr
+
+    again = cr.load_scenario(out / "optimized-scenario.toml")
+    assert again.regulator.q_pos.tolist() == data["optimized_controller"]["q_pos"]

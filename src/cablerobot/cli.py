@@ -209,13 +209,25 @@ def _cmd_dlcc(args):
     sc = load_scenario(args.scenario)
     out = Path(args.out or Path("runs") / f"{sc.name}-dlcc")
     out.mkdir(parents=True, exist_ok=True)
-    report = {"scenario": sc.name, "controller": sc.regulator.describe()}
+    report = {"scenario": sc.name, "controller": _gains(sc.regulator)}
     if args.optimize:
-        g = optimize_gains(sc, progress=print_progress)
+        g = optimize_gains(sc, progress=print_progress, resolution=args.search_resolution,
+                           max_payload=args.max_payload, step=args.step,
+                           accuracy=args.accuracy)  # fmt: skip
         print(g.describe())
+        ties = [r for r in g.table if r["dlcc"] >= g.best_dlcc - args.search_resolution]
+        if len(ties) > 1:
+            print(f"warning: {len(ties)} weight sets reach the best DLCC within the search "
+                  f"resolution ({args.search_resolution} kg); the first is taken",
+                  file=sys.stderr)  # fmt: skip
+        if g.best_dlcc >= args.max_payload:
+            print(f"warning: the best DLCC reaches the search ceiling --max-payload "
+                  f"{args.max_payload} kg: raise it to rank the candidates",
+                  file=sys.stderr)  # fmt: skip
         sc = sc.with_changes(regulator=g.best)
         report["gain_search"] = g.table
-        report["optimized_controller"] = g.best.describe()
+        report["optimized_controller"] = _gains(g.best)
+        (out / "optimized-scenario.toml").write_text(_optimized_toml(args.scenario, g.best))
     res = dlcc(
         sc,
         resolution=args.resolution,
@@ -261,6 +273,28 @@ def _cmd_dlcc(args):
     return 0
 
 
+def _gains(reg):
+    """The regulator's weights or gains as numbers (for JSON)."""
+    if hasattr(reg, "q_pos"):
+        return {"type": "lqr", "q_pos": reg.q_pos.tolist(), "q_vel": reg.q_vel.tolist(),
+                "r": reg.r.tolist()}  # fmt: skip
+    return {"type": "pd", "kp": reg.kp.tolist(), "kd": reg.kd.tolist()}
+
+
+def _optimized_toml(scenario, reg):
+    """A scenario file that is ``scenario`` with the searched weights (its [controller] only)."""
+    from .presets import resolve
+
+    text = resolve(scenario, "scenarios").read_text()
+    i = text.index("[controller]")
+    j = text.find("\n[", i + 1)
+    rest = "" if j < 0 else text[j:]
+    f = lambda v: "[" + ", ".join(f"{x:g}" for x in v) + "]"  # noqa: E731
+    block = (f"[controller]\ntype = \"lqr\"\nq_pos = {f(reg.q_pos)}\nq_vel = {f(reg.q_vel)}\n"
+             f"r = {f(reg.r)}\n")  # fmt: skip
+    return text[:i] + block + rest
+
+
 def _cmd_reproduce(args):
     from .reproduce import REPRODUCED, reproduce
 
@@ -279,6 +313,10 @@ def _cmd_campaign(args):
 
     from .campaign import draw_cases, run_campaign, summarize_campaign
 
+    if args.runs < 1:
+        raise ConfigError(f"--runs: needs at least one case, got {args.runs}")
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers: needs at least one worker, got {args.workers}")
     cases = draw_cases(args.runs, seed=args.seed)
     s = summarize_campaign(run_campaign(cases, law=args.law, n_workers=args.workers))
     print(
@@ -419,6 +457,12 @@ def build_parser():
     s.add_argument("--max-payload", type=float, default=8.0, help="kg (default 8)")
     s.add_argument("--step", type=float, default=0.5, help="coarse scan step, kg (default 0.5)")
     s.add_argument("--accuracy", type=float, default=0.01, help="R_e, m (default 0.01)")
+    s.add_argument(
+        "--search-resolution",
+        type=float,
+        default=0.05,
+        help="with --optimize: DLCC resolution of each candidate, kg (default 0.05)",
+    )
     s.add_argument(
         "--optimize",
         action="store_true",

@@ -136,7 +136,8 @@ def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_w
     ConfigError
         Non-positive or non-finite resolution or step, or an empty payload range.
     """
-    for name, v in (("resolution", resolution), ("step", step), ("max_payload", max_payload)):
+    for name, v in (("resolution", resolution), ("step", step), ("max_payload", max_payload),
+                    ("accuracy", accuracy)):  # fmt: skip
         if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
             raise ConfigError(f"{name}: must be a positive finite number, got {v!r}")
     if step < resolution:
@@ -253,6 +254,7 @@ def optimize_gains(
     step=0.5,
     n_workers=None,
     progress=None,
+    accuracy=R_E,
     **reading,
 ):
     """Grid search of LQR weights (per axis group, ``R = I``) that maximises the DLCC.
@@ -280,6 +282,7 @@ def optimize_gains(
                     resolution,
                     max_payload,
                     step,
+                    accuracy=accuracy,
                     n_workers=n_workers,
                     **reading,
                 )
