@@ -119,3 +119,29 @@ def test_optimize_honours_the_search_options(tmp_path, capsys):
 
     again = cr.load_scenario(out / "optimized-scenario.toml")
     assert again.regulator.q_pos.tolist() == data["optimized_controller"]["q_pos"]
+
+
+def test_a_cold_cache_gets_a_one_line_notice(monkeypatch, tmp_path, capsys):
+    import cablerobot.cli as cli
+    from cablerobot.core.integrator import run_closed_loop
+
+    cache_file = run_closed_loop._cache._cache_file
+    monkeypatch.setattr(cache_file, "_index_path", str(tmp_path / "missing.nbi"))
+    cli._compile_notice()
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "compiling the numerical core" in err
+    monkeypatch.setattr(cache_file, "_index_path", str(tmp_path))  # exists: no notice
+    cli._compile_notice()
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("kind", ["robot", "scenario"])
+def test_new_writes_a_template_that_loads(kind, tmp_path):
+    import cablerobot as cr
+
+    path = tmp_path / f"my-{kind}.toml"
+    assert main(["new", kind, str(path)]) == 0
+    loaded = cr.load_robot(path) if kind == "robot" else cr.load_scenario(path)
+    assert loaded.name.startswith("my-")
+    assert main(["new", kind, str(path)]) == 2  # no silent overwrite
+    assert main(["new", kind, str(path), "--force"]) == 0

@@ -40,6 +40,20 @@ def _cmd_robots(args):
     return 0
 
 
+def _cmd_new(args):
+    from .templates import TEMPLATES
+
+    path = Path(args.file)
+    if path.exists() and not args.force:
+        raise ConfigError(f"{path}: exists already (use --force to overwrite)")
+    try:
+        path.write_text(TEMPLATES[args.kind])
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot be written: {exc.strerror}") from exc
+    print(f"wrote         {path} (a commented {args.kind} file; see docs/{args.kind}-file.md)")
+    return 0
+
+
 def _default_box(robot):
     """A grid box inside the anchors' bounding box (for a suspended robot, below the anchors)."""
     lo, hi = robot.anchors.min(axis=0), robot.anchors.max(axis=0)
@@ -386,6 +400,12 @@ def build_parser():
     s = sub.add_parser("robots", help="list the bundled robots")
     s.set_defaults(func=_cmd_robots)
 
+    s = sub.add_parser("new", help="write a commented template robot or scenario file")
+    s.add_argument("kind", choices=["robot", "scenario"])
+    s.add_argument("file", help="the file to write")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=_cmd_new)
+
     s = sub.add_parser(
         "workspace",
         help="wrench-feasible workspace of a robot on a grid (and a DLCC map)",
@@ -512,6 +532,19 @@ def build_parser():
     return p
 
 
+def _compile_notice():
+    """One line on standard error when the compiled core is not in numba's cache yet."""
+    try:
+        from .core.integrator import run_closed_loop
+
+        cached = Path(run_closed_loop._cache._cache_file._index_path).exists()
+    except Exception:
+        return
+    if not cached:
+        print("cablerobot: compiling the numerical core on first use (30-120 s; cached for "
+              "later runs) ...", file=sys.stderr, flush=True)  # fmt: skip
+
+
 def main(argv=None):
     """Entry point of the ``cablerobot`` console script."""
     import matplotlib
@@ -520,6 +553,8 @@ def main(argv=None):
         matplotlib.use("Agg")  # files only: no window, whatever the machine offers
     args = build_parser().parse_args(argv)
     try:
+        if args.command not in ("scenarios", "robots", "new"):
+            _compile_notice()
         return args.func(args)
     except CableRobotError as exc:
         print(f"cablerobot: error: {exc}", file=sys.stderr)
