@@ -39,7 +39,7 @@ stall_torque = 36.0                    # ts [N m]
 no_load_speed = 200.0                  # wn [rad/s]
 """
 
-SCENARIO = """# A regulation run (cablerobot scenario file; reference: docs/scenario-file.md). SI units.
+SCENARIO = """# A regulation run (cablerobot scenario file; docs/scenario-file.md). SI units.
 name = "my-scenario"
 title = "ICaSbot: a short move with a known load (edit me)"
 robot = "icasbot"                      # bundled name, or a robot file relative to this one
