@@ -129,8 +129,11 @@ def test_elastic_cables_and_backlash_change_the_run(sec5):
 def test_simulate_command_runs_section5(tmp_path, capsys):
     from cablerobot.cli import main
 
-    assert main(["simulate", "sec5-obstacle", "--out", str(tmp_path), "--no-figures"]) == 0
-    assert "no collision" in capsys.readouterr().out
+    # it completes without collision, but its verdict fails (the Table VI motors are pushed past
+    # their line, the goal lies inside the obstacle's 3 cm keep-out): exit 1
+    assert main(["simulate", "sec5-obstacle", "--out", str(tmp_path), "--no-figures"]) == 1
+    out = capsys.readouterr().out
+    assert "no collision" in out and "goal keep-out" in out.strip().splitlines()[-1]
 
 
 @pytest.mark.parametrize(

@@ -185,3 +185,23 @@ def test_a_control_period_longer_than_the_run_is_refused():
     sc = cr.load_scenario("sec31-qz50")
     with pytest.raises(cr.ConfigError, match=r"control_period: .* longer than the run"):
         sc.with_changes(duration=0.05, control_period=0.1)
+
+
+def test_runs_that_cannot_start_or_would_not_fit_are_clear_errors():
+    sc = cr.load_scenario("sec31-qz50")
+    with pytest.raises(cr.SimulationError, match="cannot take its first sample"):
+        cr.simulate(sc.with_changes(robot=sc.robot.with_changes(drum_radius=np.full(6, 1e-320))))
+    with pytest.raises(cr.ConfigError, match=r"goal: angles .* beyond"):
+        sc.with_changes(goal=[0, 0, 0.1, 0, 0, 1e308])
+    with pytest.raises(cr.ConfigError, match=r"duration: .* GiB of logs"):
+        sc.with_changes(duration=1e7)
+
+
+def test_a_divergence_is_not_called_a_singularity():
+    import warnings
+
+    warnings.simplefilter("ignore")
+    sc = cr.load_scenario("sec31-qz50")
+    r = cr.simulate(sc, payload=1e9)
+    assert r.summary["status"] == "diverged" and "jumped" in r.summary["message"]
+    assert np.abs(r.X[:, 4]).max() < 0.1  # the logged pitch never came near π/2

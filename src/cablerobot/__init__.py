@@ -20,6 +20,7 @@ from .errors import (
     ControllerError,
     KinematicsWarning,
     PoseError,
+    SimulationError,
     SlackCableWarning,
 )
 from .regulator import LQRSettings, PDSettings, lqr_gain
@@ -42,6 +43,7 @@ __all__ = [
     "Result",
     "Robot",
     "Scenario",
+    "SimulationError",
     "SlackCableWarning",
     "dlcc",
     "load_robot",

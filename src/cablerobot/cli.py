@@ -30,6 +30,29 @@ def _cmd_scenarios(args):
     return 0
 
 
+def _out_dir(arg, default):
+    """The output folder, created and checked for writing before any computing starts."""
+    out = Path(arg or default)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".cablerobot-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise ConfigError(f"--out: {out} cannot be used as an output folder: "
+                          f"{exc.strerror or exc}") from exc  # fmt: skip
+    return out
+
+
+def _out_file(arg):
+    """An output file's folder checked before computing (None passes)."""
+    if arg is not None:
+        _out_dir(Path(arg).parent if str(Path(arg).parent) else ".", ".")
+        if Path(arg).is_dir():
+            raise ConfigError(f"--out: {arg} is a folder; give a file name")
+    return arg
+
+
 def _cmd_robots(args):
     from .presets import names
     from .robot_file import load_robot
@@ -73,6 +96,7 @@ def _cmd_workspace(args):
     from .workspace import dlcc_map, grid_poses, wrench_feasible_workspace
 
     robot = load_robot(args.robot)
+    out = _out_dir(args.out, Path("runs") / f"{robot.name}-workspace")
     lo, hi = _default_box(robot)
     if args.box:
         lo, hi = np.array(args.box[0::2], float), np.array(args.box[1::2], float)
@@ -84,8 +108,6 @@ def _cmd_workspace(args):
     axes = [np.linspace(a, b, k) for a, b, k in zip(lo, hi, (nx, ny, nz), strict=True)]
     poses = grid_poses(robot, *axes, orientation=args.orientation)
     wmap = wrench_feasible_workspace(robot, poses, payload=args.payload, n_workers=args.workers)
-    out = Path(args.out or Path("runs") / f"{robot.name}-workspace")
-    out.mkdir(parents=True, exist_ok=True)
     rows = wmap.rows()
     with open(out / "workspace.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -161,6 +183,7 @@ def _cmd_simulate(args):
     from .simulation import simulate
 
     sc = load_scenario(args.scenario)
+    out = _out_dir(args.out, Path("runs") / sc.name)
     if args.plant:
         sc = sc.with_changes(plant=args.plant)
     avoid = not args.no_avoidance
@@ -170,8 +193,6 @@ def _cmd_simulate(args):
         other = None
         if sc.obstacles and sc.avoidance is not None and not args.no_figures:
             other = simulate(sc, payload=args.payload, avoidance=not avoid)
-    out = Path(args.out or Path("runs") / sc.name)
-    out.mkdir(parents=True, exist_ok=True)
     write_csv(result, out / "results.csv")
     write_summary(result.summary, out / "summary.json")
     if not args.no_figures:
@@ -221,8 +242,7 @@ def _cmd_dlcc(args):
     from .simulation import simulate
 
     sc = load_scenario(args.scenario)
-    out = Path(args.out or Path("runs") / f"{sc.name}-dlcc")
-    out.mkdir(parents=True, exist_ok=True)
+    out = _out_dir(args.out, Path("runs") / f"{sc.name}-dlcc")
     report = {"scenario": sc.name, "controller": _gains(sc.regulator)}
     if args.optimize:
         g = optimize_gains(sc, progress=print_progress, resolution=args.search_resolution,
@@ -313,7 +333,7 @@ def _cmd_reproduce(args):
     from .reproduce import REPRODUCED, reproduce
 
     only = [x.strip() for x in args.only.split(",")] if args.only else None
-    out = Path(args.out or Path("runs") / "reproduce")
+    out = _out_dir(args.out, Path("runs") / "reproduce")
     cases = reproduce(out, only=only)
     for c in cases:
         ok = sum(r.verdict == REPRODUCED for r in c.rows)
@@ -327,6 +347,7 @@ def _cmd_campaign(args):
 
     from .campaign import draw_cases, run_campaign, summarize_campaign
 
+    _out_file(args.out)
     if args.runs < 1:
         raise ConfigError(f"--runs: needs at least one case, got {args.runs}")
     if args.workers is not None and args.workers < 1:
@@ -357,6 +378,9 @@ def _cmd_validate(args):
     from .scenario_file import load_scenario
 
     sc = load_scenario(args.scenario)
+    _out_file(args.out)
+    if args.states < 1:
+        raise ConfigError(f"--states: needs at least one random state, got {args.states}")
     robot = sc.robot
     plant = mv.MujocoPlant(robot, sc.payload)  # one MuJoCo model serves every state
     rng = np.random.default_rng(args.seed)

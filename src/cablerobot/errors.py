@@ -17,6 +17,10 @@ class ControllerError(CableRobotError, ValueError):
     """A controller cannot be built for this robot (e.g. a non-square cable set)."""
 
 
+class SimulationError(CableRobotError, ValueError):
+    """A run cannot start: its very first sample fails (the status says why)."""
+
+
 class SlackCableWarning(UserWarning):
     """A simulation commanded or produced a negative cable tension (a slack cable)."""
 

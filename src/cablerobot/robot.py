@@ -19,6 +19,8 @@ from .validation import as_array, as_float
 
 #: |θ| above this is treated as the Euler-rate singularity θ = ±π/2 [rad]
 PITCH_LIMIT = np.pi / 2 - 1e-3
+#: largest |ψ|, |φ| accepted in a pose [rad] (two turns)
+ANGLE_LIMIT = 4 * np.pi
 #: reciprocal condition number below which a Jacobian counts as singular
 SINGULAR_RCOND = 1e-9
 
@@ -34,6 +36,11 @@ def check_pose(X, name="pose"):
         ``|θ| ≥ π/2 − 10⁻³``, where ``P`` (Eq. (1)) is singular.
     """
     X = as_array(X, name, (6,))
+    if np.any(np.abs(X[3:6]) > ANGLE_LIMIT):
+        raise ConfigError(
+            f"{name}: angles {X[3:6].tolist()} rad lie beyond ±{ANGLE_LIMIT:g} rad; a cable "
+            "robot's orientation is meant within a turn or two"
+        )
     if abs(X[4]) >= PITCH_LIMIT:
         raise PoseError(f"{name}: pitch θ = {X[4]:.4f} rad is at the Euler-rate singularity ±π/2")
     return X

@@ -14,6 +14,8 @@ from .regulator import LQRSettings, PDSettings
 from .robot import SINGULAR_RCOND, Robot, _rcond, check_pose, controllability
 from .validation import as_float
 
+#: largest memory the logs of one run may take [bytes]
+MAX_LOG_BYTES = 4 * 2**30
 #: plant models by name, as the core's codes
 PLANTS = {"tension": PLANT_TENSION, "motor": PLANT_MOTOR}
 #: tension-distribution methods by name, as the core's codes ("auto": exact for 6 cables,
@@ -123,6 +125,16 @@ class Scenario:
                 f"control_period: {self.control_period} s is longer than the run "
                 f"({self.duration} s)"
             )
+        n_obs = len(self.obstacles) if isinstance(self.obstacles, tuple | list) else 0
+        n = self.robot.n_cables
+        steps = self.duration / self.dt  # a float: dt may be tiny enough to overflow an int
+        log_bytes = 8.0 * (steps + 1) * (19 + 5 * n + n_obs * (5 + 2 * n))
+        if not log_bytes <= MAX_LOG_BYTES:
+            raise ConfigError(
+                f"duration: {self.duration:g} s at dt = {self.dt:g} s needs "
+                f"{steps:.3g} steps, {log_bytes / 2**30:.3g} GiB of logs "
+                f"(at most {MAX_LOG_BYTES / 2**30:g} GiB): shorten the run or raise dt"
+            )
         if self.duration < self.dt:
             raise ConfigError(
                 f"duration: {self.duration} s is shorter than one step dt = {self.dt} s"
@@ -180,13 +192,13 @@ class Scenario:
                 if ee[j] <= 0:
                     raise PoseError(
                         f"obstacle {j + 1}: overlaps the end-effector sphere at the start pose "
-                        f"(clearance {ee[j]:.4f} m)"
+                        f"(clearance {ee[j]:.4g} m)"
                     )
                 if cab[j].min() <= 0:
                     i = int(cab[j].argmin())
                     raise PoseError(
                         f"obstacle {j + 1}: overlaps cable {i + 1} at the start pose "
-                        f"(clearance {cab[j, i]:.4f} m)"
+                        f"(clearance {cab[j, i]:.4g} m)"
                     )
 
     @property

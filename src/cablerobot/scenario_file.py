@@ -58,7 +58,7 @@ Layout (see ``data/scenarios/`` for the bundled paper cases)::
 from pathlib import Path
 
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
-from .errors import ConfigError
+from .errors import CableRobotError, ConfigError
 from .obstacles import AvoidanceSettings, Obstacle
 from .presets import resolve
 from .regulator import LQRSettings, PDSettings
@@ -100,7 +100,10 @@ def regulator_from_table(t):
 def scenario_from_dict(data, where="scenario", base="."):
     """Build a :class:`Scenario` from a parsed scenario table (see the module docstring)."""
     top = Table(data, where)
-    robot = _robot(top.string("robot"), base)
+    try:
+        robot = _robot(top.string("robot"), base)
+    except CableRobotError as exc:
+        raise type(exc)(f"{top.name('robot')}: {exc}") from exc
     motion = top.table("motion")
     payload = top.table("payload", required=False)
     controller = top.table("controller")
@@ -137,8 +140,9 @@ def scenario_from_dict(data, where="scenario", base="."):
         t.finish()
     try:
         return Scenario(**kwargs)
-    except ConfigError as exc:
-        raise ConfigError(f"{where}: {exc}") from exc
+    except CableRobotError as exc:
+        # the same kind of error (bad field, bad pose, no controller), naming the file
+        raise type(exc)(f"{where}: {exc}") from exc
 
 
 def _obstacle(t, j):

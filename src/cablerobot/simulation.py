@@ -13,7 +13,7 @@ import numpy as np
 
 from .core import integrator
 from .core.digital_loop import run_digital_loop
-from .errors import SlackCableWarning
+from .errors import SimulationError, SlackCableWarning
 from .verdict import run_verdict, torque_share
 
 _STATUS = {
@@ -29,6 +29,11 @@ _STATUS = {
     integrator.STATUS_PITCH_SINGULAR: (
         "singular",
         "the pitch θ reached ±π/2, the Euler-rate singularity of P (Eq. (1))",
+    ),
+    integrator.STATUS_DIVERGED: (
+        "diverged",
+        "the integration diverged: the pitch jumped by more than 0.5 rad in one step (the "
+        "step dt is too large for these dynamics, or the model is extreme)",
     ),
 }
 
@@ -156,6 +161,11 @@ def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn
             sc.digital.pack(sc.robot, sc.payload, sc.dt), sc.sensors.pack(sc.dt), hw,
         )  # fmt: skip
     m = k_end + 1
+    if m == 0:
+        raise SimulationError(
+            f"{sc.name}: the run cannot take its first sample: {_STATUS[status][1]} at t = 0 "
+            "(check the masses, inertia, drum radii and the goal's size)"
+        )
     logs = integrator.Logs(*(a[:m].copy() for a in logs))
     LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (logs.X, logs.Xd, logs.Xdd, logs.q, logs.T, logs.T_cmd,
                                          logs.tau, logs.omega)  # fmt: skip

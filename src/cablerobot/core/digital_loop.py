@@ -262,8 +262,9 @@ def run_digital_loop(y0, plant, model_hat, dist, X_goal, K, obstacles, avoid, lo
         status = sample_stop(loop, n_obs, ce, cc, T)
         if status != STATUS_OK or k == n_steps:
             break
+        pitch_before = y[4]
         y, ok = _step(y, cmd, dt, plant, drum_plant, hw, k1)
-        status = step_stop(ok, all_finite(y), y[4])
+        status = step_stop(ok, all_finite(y), y[4], pitch_before)
         if status != STATUS_OK:
             break  # the failed state is not logged
         k += 1

@@ -40,6 +40,10 @@ STATUS_PLANT_SINGULAR = 3
 STATUS_SLACK_STOP = 4
 STATUS_PITCH_SINGULAR = 5
 STATUS_COLLISION = 6
+STATUS_DIVERGED = 7
+#: a pitch change larger than this in one step is a divergence of the integration, not a
+#: motion towards the Euler-rate singularity [rad]
+PITCH_JUMP = 0.5
 #: |θ| at which the run stops: P of Eq. (1) is singular at ±π/2 [rad]
 PITCH_STOP = np.pi / 2 - 1e-3
 
@@ -128,11 +132,14 @@ def sample_stop(loop, n_obs, ce, cc, T):
 
 
 @njit(cache=True, inline="always")
-def step_stop(ok, finite, pitch):
-    """Status after an RK4 step: a singular plant, a non-finite state, or the pitch stop at
-    ``PITCH_STOP`` (``STATUS_OK``: go on; otherwise the new state is not logged)."""
+def step_stop(ok, finite, pitch, pitch_before):
+    """Status after an RK4 step: a singular plant, a non-finite state, the pitch stop at
+    ``PITCH_STOP``, or a divergence (the pitch jumping by more than ``PITCH_JUMP`` in one step)
+    (``STATUS_OK``: go on; otherwise the new state is not logged)."""
     if not (ok and finite):
         return STATUS_NONFINITE if ok else STATUS_PLANT_SINGULAR
+    if abs(pitch - pitch_before) > PITCH_JUMP:
+        return STATUS_DIVERGED
     if abs(pitch) >= PITCH_STOP:
         return STATUS_PITCH_SINGULAR
     return STATUS_OK
@@ -283,8 +290,9 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
         status = sample_stop(loop, n_obs, ce, cc, T)
         if status != STATUS_OK or k == n_steps:
             break
+        pitch_before = X[4]
         X, Xd, ok = _rk4_step(X, Xd, a, cmd, dt, plant, plant_kind)
-        status = step_stop(ok, all_finite(X) and all_finite(Xd), X[4])
+        status = step_stop(ok, all_finite(X) and all_finite(Xd), X[4], pitch_before)
         if status != STATUS_OK:
             break  # the failed state is not logged: the last row is the last good state
         k += 1
