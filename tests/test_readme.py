@@ -40,3 +40,14 @@ def test_reprs_are_short():
         text = repr(obj)
         assert len(text) < 300 and "array" not in text, text
     assert "sec32-ee-o1" in repr(r) and "status='ok'" in repr(r)
+
+
+def test_result_to_dataframe():
+    pd = pytest.importorskip("pandas")
+    import cablerobot as cr
+
+    r = cr.simulate(cr.load_scenario("sec31-qz50").with_changes(duration=0.1), warn=False)
+    df = r.to_dataframe()
+    assert isinstance(df, pd.DataFrame) and len(df) == len(r.t)
+    assert df["z"].to_numpy().tolist() == r.X[:, 2].tolist()
+    assert list(df.columns[:7]) == ["t", "x", "y", "z", "psi", "theta", "phi"]

@@ -97,6 +97,20 @@ class Result:
                 f"{self.tensions.shape[1]}, final_position_error="
                 f"{s.get('final_position_error_norm', float('nan')):.4g} m)")  # fmt: skip
 
+    def to_dataframe(self):
+        """Every logged signal as a :class:`pandas.DataFrame`, one row per sample, the columns
+        of ``results.csv`` (:func:`cablerobot.output.csv_columns`); needs the optional
+        ``tables`` extra (``pip install 'cablerobot[tables]'``)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise ImportError(
+                "Result.to_dataframe needs pandas: pip install 'cablerobot[tables]'"
+            ) from exc
+        from .output import csv_columns, result_table
+
+        return pd.DataFrame(result_table(self), columns=csv_columns(self))
+
     @property
     def verdict(self):
         """The physical verdict (:func:`cablerobot.verdict.run_verdict`): ``ok``, every violated
