@@ -1,5 +1,7 @@
 """Robots other than ICaSbot: 6, 7 and 8 cables, tension limits, CASPR files, bad input."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -8,7 +10,7 @@ from cablerobot.caspr_file import caspr_rotation, pose_from_caspr
 from cablerobot.core.rotation import rotation_matrix
 from cablerobot.robot import Robot
 
-DATA = __import__("pathlib").Path(__file__).parent / "data" / "caspr"
+DATA = Path(__file__).parent / "data" / "caspr"
 PRESETS = ("cogiro", "ipanema1", "robocrane")
 
 

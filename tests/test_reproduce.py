@@ -139,6 +139,10 @@ def test_no_ratio_against_a_zero_baseline(stored):
     ratio = rows["optimised / baseline DLCC ≥ 1.5"]
     if base == 0:
         assert ratio["verdict"] == NOT_COMPARABLE and ratio["value"] is None
+    else:
+        opt = rows["DLCC (gains from the DLCC gain search)"]["value"]
+        assert ratio["value"] == pytest.approx(opt / base, abs=1e-3)
+        assert (ratio["verdict"] == REPRODUCED) == (opt / base >= 1.5)
 
 
 def test_the_printed_o2_is_explained(stored):

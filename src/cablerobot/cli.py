@@ -47,7 +47,7 @@ def _out_dir(arg, default):
 def _out_file(arg):
     """An output file's folder checked before computing (None passes)."""
     if arg is not None:
-        _out_dir(Path(arg).parent if str(Path(arg).parent) else ".", ".")
+        _out_dir(Path(arg).parent, ".")
         if Path(arg).is_dir():
             raise ConfigError(f"--out: {arg} is a folder; give a file name")
     return arg

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
-from .errors import ConfigError
+from .errors import CableRobotError, ConfigError
 from .parallel import pmap
 from .robot import SINGULAR_RCOND, _rcond, check_pose
 
@@ -103,7 +103,7 @@ def _dlcc_job(args):
     scenario, resolution, max_payload = args
     try:
         res = dlcc(scenario, resolution=resolution, max_payload=max_payload, n_workers=1)
-    except Exception as exc:  # a pose the move cannot start from: reported, not fatal
+    except CableRobotError as exc:  # a pose the move cannot start from: reported, not fatal
         return {"dlcc": float("nan"), "binding": f"{type(exc).__name__}: {exc}"}
     return {"dlcc": float(res.dlcc), "binding": res.binding.describe() if res.binding else ""}
 
@@ -132,7 +132,7 @@ def dlcc_map(scenario, starts, move, resolution=0.05, max_payload=None, n_worker
     for X in np.atleast_2d(starts):
         try:
             sc = scenario.with_changes(start=X, goal=X + move, obstacles=(), avoidance=None)
-        except Exception as exc:
+        except CableRobotError as exc:  # a pose the move cannot start from: recorded
             jobs.append(exc)
             continue
         jobs.append((sc, resolution, max_payload))
