@@ -11,6 +11,16 @@ import numpy as np
 _POSE_LABELS = ("x [m]", "y [m]", "z [m]", "ψ [rad]", "θ [rad]", "φ [rad]")
 
 
+def _finish_time_panels(fig, axes, title, path):
+    """Label, grid and legend panels against time, title the figure and save it."""
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
 def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -73,12 +83,7 @@ def plot_speed_accel(runs, path, title="End-effector velocity and acceleration (
         a2.plot(r.t, np.linalg.norm(r.Xdd[:, :3], axis=1), label=label)
     a1.set_ylabel("‖ṗ‖ [m/s]")
     a2.set_ylabel("‖p̈‖ [m/s²]")
-    for ax in (a1, a2):
-        ax.set_xlabel("t [s]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(title)
-    return _save(fig, path)
+    return _finish_time_panels(fig, (a1, a2), title, path)
 
 
 def plot_torques(runs, path, robot=None, title="Motor torques (paper Fig. 4 right)", t_max=None):
@@ -373,12 +378,7 @@ def plot_tensions_speeds(runs, path, title="Cable tensions and motor speeds"):
                     label=f"{label}" if i == 0 else None)  # fmt: skip
     a1.set_ylabel("tension [N] (load cells: experiment-like)")
     a2.set_ylabel("drum speed β̇ [rad/s]")
-    for ax in (a1, a2):
-        ax.set_xlabel("t [s]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(title)
-    return _save(fig, path)
+    return _finish_time_panels(fig, (a1, a2), title, path)
 
 
 def plot_clearance_vs_margin(sweeps, path, title="Guarded law: minimum clearance against margin"):
