@@ -14,7 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .compiled_cache import clear_after, clear_cache, is_cache_error
 from .errors import CableRobotError, ConfigError, SlackCableWarning
+from .output import write_json, write_text
 
 #: exit codes: 0 success, 1 a run whose verdict fails, 2 bad input, 3 an internal error
 EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 1, 2, 3
@@ -30,24 +32,33 @@ def _cmd_scenarios(args):
     return 0
 
 
+_OPEN_FOLDERS = []
+
+
 def _out_dir(arg, default):
-    """The output folder, created and checked for writing before any computing starts."""
-    out = Path(arg or default)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".cablerobot-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise ConfigError(f"--out: {out} cannot be used as an output folder: "
-                          f"{exc.strerror or exc}") from exc  # fmt: skip
+    """The output folder, created, checked and locked before any computing starts.
+
+    Closed (its manifest written, its lock released) by :func:`main` when the command ends.
+    """
+    from .output import OutputFolder
+
+    out = OutputFolder(arg or default)
+    _OPEN_FOLDERS.append(out)
     return out
 
 
 def _out_file(arg):
     """An output file's folder checked before computing (None passes)."""
     if arg is not None:
-        _out_dir(Path(arg).parent, ".")
+        parent = Path(arg).parent
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            probe = parent / f".cablerobot-write-test-{os.getpid()}"
+            probe.write_text("")
+            probe.unlink()
+        except OSError as exc:
+            raise ConfigError(f"--out: {parent} cannot take the output file: "
+                              f"{exc.strerror or exc}") from exc  # fmt: skip
         if Path(arg).is_dir():
             raise ConfigError(f"--out: {arg} is a folder; give a file name")
     return arg
@@ -60,6 +71,12 @@ def _cmd_robots(args):
     for name in names("robots"):
         r = load_robot(name)
         print(f"{name:<12} {r.n_cables} cables  {r.description}")
+    return 0
+
+
+def _cmd_clear_cache(args):
+    n = clear_cache()
+    print(f"removed       {n} cache files of the compiled core (the next run compiles it)")
     return 0
 
 
@@ -88,9 +105,19 @@ def _default_box(robot):
     return lo + pad, hi - pad
 
 
-def _cmd_workspace(args):
+def _csv_text(header, rows):
+    """CSV text of a header and rows (written whole, then moved into place)."""
     import csv
+    import io
 
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def _cmd_workspace(args):
     from . import plots
     from .robot_file import load_robot
     from .workspace import dlcc_map, grid_poses, wrench_feasible_workspace
@@ -109,10 +136,7 @@ def _cmd_workspace(args):
     poses = grid_poses(robot, *axes, orientation=args.orientation)
     wmap = wrench_feasible_workspace(robot, poses, payload=args.payload, n_workers=args.workers)
     rows = wmap.rows()
-    with open(out / "workspace.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_text(out / "workspace.csv", _csv_text(list(rows[0]), [list(r.values()) for r in rows]))
     plots.plot_workspace(wmap, robot, out / "workspace.png")
     plots.plot_workspace_3d(wmap, robot, out / "workspace_3d.png")
     print(f"workspace     {int(wmap.feasible.sum())} of {len(rows)} poses wrench-feasible "
@@ -124,11 +148,10 @@ def _cmd_workspace(args):
         starts = wmap.poses[wmap.feasible]
         res = dlcc_map(sc, starts, args.move, resolution=args.resolution,
                        max_payload=args.max_payload, n_workers=args.workers)  # fmt: skip
-        with open(out / "dlcc_map.csv", "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["x", "y", "z", "psi", "theta", "phi", "dlcc", "binding"])
-            for X, r in zip(starts, res, strict=True):
-                w.writerow([*map(float, X), r["dlcc"], r["binding"]])
+        header = ["x", "y", "z", "psi", "theta", "phi", "dlcc", "binding"]
+        table = [[*map(float, X), r["dlcc"], r["binding"]]
+                 for X, r in zip(starts, res, strict=True)]  # fmt: skip
+        write_text(out / "dlcc_map.csv", _csv_text(header, table))
         plots.plot_dlcc_map(starts, [r["dlcc"] for r in res], robot, out / "dlcc_map.png",
                             title=f"{robot.name}: DLCC of a move by {args.move[:3]} m "
                             f"({sc.name}'s controller)")  # fmt: skip
@@ -234,8 +257,6 @@ def _cmd_simulate(args):
 
 
 def _cmd_dlcc(args):
-    import json
-
     from . import plots
     from .dlcc import dlcc, optimize_gains, print_progress, static_goal_bound
     from .scenario_file import load_scenario
@@ -261,7 +282,7 @@ def _cmd_dlcc(args):
         sc = sc.with_changes(regulator=g.best)
         report["gain_search"] = g.table
         report["optimized_controller"] = _gains(g.best)
-        (out / "optimized-scenario.toml").write_text(_optimized_toml(args.scenario, g.best))
+        write_text(out / "optimized-scenario.toml", _optimized_toml(args.scenario, g.best))
     res = dlcc(
         sc,
         resolution=args.resolution,
@@ -292,7 +313,7 @@ def _cmd_dlcc(args):
             for e in res.scan
         ],
     )
-    (out / "dlcc.json").write_text(json.dumps(report, indent=2, default=float) + "\n")
+    write_json(report, out / "dlcc.json")
     if not args.no_figures:
         at = simulate(sc, payload=res.dlcc, warn=False)
         plots.plot_torque_envelope(
@@ -343,8 +364,6 @@ def _cmd_reproduce(args):
 
 
 def _cmd_campaign(args):
-    import json
-
     from .campaign import draw_cases, run_campaign, summarize_campaign
 
     _out_file(args.out)
@@ -365,15 +384,11 @@ def _cmd_campaign(args):
         why = f["first_collision"] or f"final error {f['final_error']:.3f} m"
         print(f"  case {f['index']:4d} ({kind}): {why}")
     if args.out:
-        Path(args.out).write_text(json.dumps(s, indent=2) + "\n")
+        write_json(s, args.out)
     return 0
 
 
 def _cmd_validate(args):
-    import json
-
-    import numpy as np
-
     from . import mujoco_validation as mv
     from .scenario_file import load_scenario
 
@@ -405,7 +420,7 @@ def _cmd_validate(args):
         f"max |Δo| = {out['max_angle_diff']:.2e} rad, max |ΔT| = {out['max_tension_diff']:.2e} N"
     )
     if args.out:
-        Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
+        write_json(out, args.out)
     return 0
 
 
@@ -423,6 +438,9 @@ def build_parser():
 
     s = sub.add_parser("robots", help="list the bundled robots")
     s.set_defaults(func=_cmd_robots)
+
+    s = sub.add_parser("clear-cache", help="delete numba's cache of the compiled core")
+    s.set_defaults(func=_cmd_clear_cache)
 
     s = sub.add_parser("new", help="write a commented template robot or scenario file")
     s.add_argument("kind", choices=["robot", "scenario"])
@@ -569,7 +587,7 @@ def _compile_notice():
               "later runs) ...", file=sys.stderr, flush=True)  # fmt: skip
 
 
-def main(argv=None):
+def main(argv=None, _retry=False):
     """Entry point of the ``cablerobot`` console script."""
     import matplotlib
 
@@ -577,7 +595,7 @@ def main(argv=None):
         matplotlib.use("Agg")  # files only: no window, whatever the machine offers
     args = build_parser().parse_args(argv)
     try:
-        if args.command not in ("scenarios", "robots", "new"):
+        if args.command not in ("scenarios", "robots", "new", "clear-cache"):
             _compile_notice()
         return args.func(args)
     except CableRobotError as exc:
@@ -588,11 +606,19 @@ def main(argv=None):
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
-    except Exception:
+    except Exception as exc:
+        if is_cache_error(exc) and not _retry:
+            while _OPEN_FOLDERS:
+                _OPEN_FOLDERS.pop().close()
+            clear_after(exc)
+            return main(argv, _retry=True)
         traceback.print_exc()
         print("cablerobot: internal error (a bug: please report it with the traceback above)",
               file=sys.stderr)  # fmt: skip
         return EXIT_INTERNAL
+    finally:
+        while _OPEN_FOLDERS:
+            _OPEN_FOLDERS.pop().close()
 
 
 if __name__ == "__main__":

@@ -1,11 +1,19 @@
-"""Writing results: ``results.csv`` and ``summary.json``."""
+"""Writing results: ``results.csv``, ``summary.json``, atomic files and output folders."""
 
 import json
 import os
 import tempfile
 from pathlib import Path
 
+try:
+    import fcntl
+except ImportError:  # Windows: no advisory lock, the atomic writes still hold
+    fcntl = None
+
 import numpy as np
+
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
 
 POSE_COLUMNS = ("x", "y", "z", "psi", "theta", "phi")
 
@@ -58,7 +66,7 @@ def result_table(result):
     return np.hstack(parts)
 
 
-def _atomic(path, write):
+def write_atomic(path, write):
     """Call ``write(tmp)`` on a temporary file beside ``path``, then move it into place.
 
     An interrupted or concurrent run therefore never leaves a file that looks complete: the
@@ -70,6 +78,7 @@ def _atomic(path, write):
     os.close(fd)
     try:
         write(tmp)
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp's 0600 would make results private
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -78,7 +87,7 @@ def _atomic(path, write):
 
 def write_csv(result, path):
     """Write ``results.csv`` (header line, then one row per sample), atomically."""
-    _atomic(path, lambda tmp: np.savetxt(
+    write_atomic(path, lambda tmp: np.savetxt(
         tmp, result_table(result), delimiter=",", header=",".join(csv_columns(result)),
         comments="", fmt="%.9g",
     ))  # fmt: skip
@@ -86,5 +95,98 @@ def write_csv(result, path):
 
 def write_summary(summary, path):
     """Write a summary dict as indented JSON, atomically."""
-    text = json.dumps(summary, indent=2, allow_nan=False) + "\n"
-    _atomic(path, lambda tmp: Path(tmp).write_text(text))
+    write_text(path, json.dumps(summary, indent=2, allow_nan=False) + "\n")
+
+
+def write_text(path, text):
+    """Write ``text`` to ``path`` atomically (see :func:`write_atomic`)."""
+    write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def write_json(obj, path):
+    """Write ``obj`` as indented JSON (non-finite floats as ``NaN``), atomically."""
+    write_text(path, json.dumps(obj, indent=2, default=float) + "\n")
+
+
+class OutputFolder:
+    """A command's output folder: checked, locked, and holding one run's files only.
+
+    On opening, the folder is created and checked for writing (before any computing), an
+    exclusive lock is taken (a second run into the same folder fails at once instead of mixing
+    its files with the first's), and the files the previous run wrote there (listed in the
+    hidden manifest ``.cablerobot-files``) are removed, so a reused folder never keeps the last
+    scenario's figures. Files the user put there are left alone. :meth:`close` lists the files
+    this run wrote in the manifest and releases the lock.
+
+    Parameters
+    ----------
+    path : path-like
+        The folder.
+    option : str
+        The option that named it, for error messages.
+    """
+
+    MANIFEST = ".cablerobot-files"
+    LOCK = ".cablerobot-lock"
+
+    def __init__(self, path, option="--out"):
+        from .errors import ConfigError
+
+        self.path = Path(path)
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            self._lock = open(self.path / self.LOCK, "w")  # held until close()
+        except OSError as exc:
+            raise ConfigError(f"{option}: {self.path} cannot be used as an output folder: "
+                              f"{exc.strerror or exc}") from exc  # fmt: skip
+        if fcntl is not None:
+            try:
+                fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                self._lock.close()
+                raise ConfigError(
+                    f"{option}: {self.path} is being written by another cablerobot run; "
+                    "wait for it or choose another folder"
+                ) from None
+        for name in self._manifest():
+            (self.path / name).unlink(missing_ok=True)
+        self._before = self._snapshot()
+
+    def _manifest(self):
+        try:
+            names = (self.path / self.MANIFEST).read_text().splitlines()
+        except OSError:
+            return []
+        # only plain relative names inside the folder: a tampered manifest cannot reach out
+        return [n for n in names if n and not Path(n).is_absolute() and ".." not in Path(n).parts]
+
+    def _snapshot(self):
+        return {
+            str(p.relative_to(self.path)): p.stat().st_mtime_ns
+            for p in self.path.rglob("*")
+            if p.is_file() and not p.name.startswith(".")
+        }
+
+    def close(self):
+        """Record the files this run wrote and release the lock."""
+        if self._lock.closed:
+            return
+        now = self._snapshot()
+        mine = sorted(n for n, t in now.items() if self._before.get(n) != t)
+        write_text(self.path / self.MANIFEST, "".join(n + "\n" for n in mine))
+        self._lock.close()
+
+    def __truediv__(self, name):
+        return self.path / name
+
+    def __fspath__(self):
+        return str(self.path)
+
+    def __str__(self):
+        return str(self.path)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,12 +1,18 @@
 """Figures of the paper's kinds.
 
-Each function takes labelled results, draws one figure and writes it to ``path`` (PNG). The
-module leaves matplotlib's backend as it finds it (a notebook keeps its own); the command line
+Each function takes labelled results and draws one figure: written to ``path`` (PNG, or the
+format its suffix names; atomically, so an interrupted run never leaves a truncated image) and
+closed, or, with ``path=None``, returned open as a :class:`matplotlib.figure.Figure`. The module
+leaves matplotlib's backend as it finds it (a notebook keeps its own); the command line
 chooses the non-interactive one.
 """
 
+from pathlib import Path
+
 import matplotlib.pyplot as plt
 import numpy as np
+
+from .output import write_atomic
 
 _POSE_LABELS = ("x [m]", "y [m]", "z [m]", "ψ [rad]", "θ [rad]", "φ [rad]")
 
@@ -21,10 +27,24 @@ def _finish_time_panels(fig, axes, title, path):
     return _save(fig, path)
 
 
-def _save(fig, path):
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+def _save(fig, path, tight=True):
+    """Write ``fig`` to ``path`` atomically and close it, or, for ``path=None``, return it.
+
+    Returns
+    -------
+    pathlib.Path or matplotlib.figure.Figure
+        ``path`` when a file was written, else the open figure (for a notebook or further
+        drawing; the caller closes it).
+    """
+    if tight:
+        fig.tight_layout()
+    if path is None:
+        return fig
+    fmt = Path(path).suffix.lstrip(".") or "png"
+    try:
+        write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format=fmt))
+    finally:
+        plt.close(fig)
     return path
 
 
@@ -311,9 +331,7 @@ def plot_workspace(wmap, robot, path, title=None):
     fig.suptitle(title or f"{robot.name}: wrench-feasible workspace "
                  f"({wmap.feasible.sum()} of {wmap.feasible.size} poses, payload "
                  f"{wmap.payload:g} kg)")  # fmt: skip
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, tight=False)
 
 
 def plot_workspace_3d(wmap, robot, path):
@@ -358,9 +376,7 @@ def plot_dlcc_map(starts, values, robot, path, title=None):
     if im is not None:
         fig.colorbar(im, ax=axes, label="DLCC [kg]", shrink=0.8)
     fig.suptitle(title or f"{robot.name}: DLCC map")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, tight=False)
 
 
 def plot_tensions_speeds(runs, path, title="Cable tensions and motor speeds"):

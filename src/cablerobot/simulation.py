@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .compiled_cache import recovering
 from .core import integrator
 from .core.digital_loop import run_digital_loop
 from .errors import SimulationError, SlackCableWarning
@@ -111,6 +112,34 @@ class Result:
 
         return pd.DataFrame(result_table(self), columns=csv_columns(self))
 
+    def plot_pose(self, ax=None, part="position", goal=None, title=None):
+        """Position or Euler angles against time on ``ax`` (or a new figure); returns the
+        :class:`matplotlib.figure.Figure` (:func:`cablerobot.result_plots.plot_pose`)."""
+        from . import result_plots
+
+        return result_plots.plot_pose(self, ax, part=part, goal=goal, title=title)
+
+    def plot_tensions(self, ax=None, commanded=False, title=None):
+        """Cable tensions against time; returns the figure
+        (:func:`cablerobot.result_plots.plot_tensions`)."""
+        from . import result_plots
+
+        return result_plots.plot_tensions(self, ax, commanded=commanded, title=title)
+
+    def plot_torques(self, ax=None, title=None):
+        """Motor torques against time; returns the figure
+        (:func:`cablerobot.result_plots.plot_torques`)."""
+        from . import result_plots
+
+        return result_plots.plot_torques(self, ax, title=title)
+
+    def plot_clearance(self, ax=None, title=None):
+        """Clearances to each obstacle against time; returns the figure
+        (:func:`cablerobot.result_plots.plot_clearance`)."""
+        from . import result_plots
+
+        return result_plots.plot_clearance(self, ax, title=title)
+
     @property
     def verdict(self):
         """The physical verdict (:func:`cablerobot.verdict.run_verdict`): ``ok``, every violated
@@ -124,6 +153,7 @@ class Result:
         return self.summary["status"] == "ok"
 
 
+@recovering
 def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn=True):
     """Simulate a scenario.
 

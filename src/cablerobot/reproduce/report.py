@@ -6,6 +6,7 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
+from ..output import write_json, write_text
 from .verdicts import DIFFERS, EXPLAINED, NOT_COMPARABLE, REPRODUCED, VERDICTS
 
 
@@ -173,8 +174,8 @@ def write_report(cases, out):
         ],
         "deviations": [{"topic": t, "reading": d} for t, d in DEVIATIONS],
     }
-    (out / "reproduce.json").write_text(json.dumps(data, indent=2, default=float) + "\n")
-    (out / "readme_table.md").write_text(readme_block(data))
+    write_json(data, out / "reproduce.json")
+    write_text(out / "readme_table.md", readme_block(data))
     md = [
         "# cablerobot — reproduction of the reference paper",
         "",
@@ -201,8 +202,8 @@ def write_report(cases, out):
             md += [f"![animation]({c.animation})", ""]
     md += ["## Deviations from the printed paper", ""]
     md += [f"- **{t}**: {d}" for t, d in DEVIATIONS]
-    (out / "report.md").write_text("\n".join(md) + "\n")
-    (out / "report.html").write_text(_html(cases, counts, out))
+    write_text(out / "report.md", "\n".join(md) + "\n")
+    write_text(out / "report.html", _html(cases, counts, out))
 
 
 def _img(out, name, mime):
@@ -286,4 +287,4 @@ def update_readme(readme, report_json):
     text = Path(readme).read_text()
     i, j = text.index(README_START), text.index(README_END) + len(README_END) + 1
     block = readme_block(json.loads(Path(report_json).read_text()))
-    Path(readme).write_text(text[:i] + block + text[j:])
+    write_text(readme, text[:i] + block + text[j:])
