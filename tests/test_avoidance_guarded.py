@@ -31,25 +31,75 @@ def test_guard_wall_pushes_a_threat_back_out_of_the_standoff():
     assert u[0] == pytest.approx(-10.0)
 
 
+def _bound(v_c, gap, lam=1.0, a_max=10.0, u0=50.0):
+    """The approach acceleration guard_threat leaves of a large wanted approach u0."""
+    u = np.array([u0, 0.0, 0.0, 0, 0, 0])
+    avg.guard_threat(u, v_c, np.array([1.0, 0.0, 0.0]), lam, 1.0, gap, a_max)
+    return u[0]
+
+
 def test_guard_braking_curve():
-    e = np.array([1.0, 0.0, 0.0])
-    a_b = avg.BRAKE_SHARE * 10.0
-    # far and slowly closing: the approach may go on, up to the speed the braking curve allows
+    a_max = 10.0
+    a_b = avg.BRAKE_SHARE * a_max
+    gap = 0.1
+    v_b = np.sqrt(2 * a_b * gap)
+    # a small approach far from the curve goes on unchanged
     u = np.array([0.5, 0.0, 0.0, 0, 0, 0])
-    avg.guard_threat(u, 0.01, e, 1.0, 1.0, 0.1, 10.0)
+    avg.guard_threat(u, 0.01, np.array([1.0, 0.0, 0.0]), 1.0, 1.0, gap, a_max)
     assert u[0] == pytest.approx(0.5)
-    u = np.array([50.0, 0.0, 0.0, 0, 0, 0])
-    avg.guard_threat(u, 0.01, e, 1.0, 1.0, 0.1, 10.0)
-    assert u[0] == pytest.approx(avg.SPEED_GAIN * (np.sqrt(2 * a_b * 0.1) - 0.01))
-    # closing faster than the curve: the deceleration that stops it at the standoff
-    u = np.array([0.5, 0.0, 0.0, 0, 0, 0])
-    v = 1.2 * np.sqrt(2 * a_b * 0.1)
-    avg.guard_threat(u, v, e, 1.0, 1.0, 0.1, 10.0)
-    assert u[0] == pytest.approx(-(v**2) / 0.2)
-    # the lever: a cable point at t = 0.5 moves half as fast as the end-effector
-    u = np.array([0.5, 0.0, 0.0, 0, 0, 0])
-    avg.guard_threat(u, v, e, 0.5, 1.0, 0.1, 10.0)
-    assert u[0] == pytest.approx(-(v**2) / 0.2 / 0.5)
+    # on the curve, v = √(2 a_b gap): following it needs exactly the deceleration a_b
+    assert _bound(v_b, gap) == pytest.approx(-a_b)
+    # the lever: a cable point at t = 0.5 moves half as fast as the end-effector and is
+    # allotted half the braking; on its curve the end-effector decelerates by a_b(0.5) / 0.5
+    a_b_half = 0.5 * a_b
+    on_curve = np.sqrt(2 * a_b_half * gap)
+    assert _bound(on_curve, gap, lam=0.5) == pytest.approx(-a_b_half / 0.5)
+    # above the curve it brakes harder, never beyond a_max
+    assert -a_max <= _bound(1.5 * v_b, gap) < -a_b
+    assert _bound(100 * v_b, gap) == pytest.approx(-a_max)
+
+
+def test_guard_bound_has_no_jump_in_the_closing_speed():
+    v = np.linspace(-0.5, 1.5, 4001)
+    b = np.array([_bound(x, 0.1) for x in v])
+    # the bound's slope is at most SPEED_GAIN + a_b / v_b per m/s: no switch between samples
+    assert np.max(np.abs(np.diff(b))) < 2 * (avg.SPEED_GAIN + 10.0) * (v[1] - v[0])
+
+
+def test_guard_brings_a_closing_threat_to_the_standoff_slowly_and_the_wall_holds_it():
+    """A point closing at 1 m/s, 0.2 m from its standoff, whose command wants 5 m/s² more
+    approach, integrated at 1 kHz with the guard and the wall (k_w = a_max / 3 cm): it reaches
+    the standoff no faster than the braking curve at the gap floor, √(2 a_b d_floor), and the
+    critically damped wall stops it within v_in / (e √k_w), its largest excursion."""
+    a_max, d_floor, k_w = 10.0, 0.01, 10.0 / 0.03
+    e = np.array([1.0, 0.0, 0.0])
+    gap, v, dt = 0.2, 1.0, 1e-3
+    v_in, deepest = None, 0.0
+    for _ in range(5000):
+        u = np.array([5.0, 0.0, 0.0, 0, 0, 0])
+        avg.guard_threat(u, v, e, 1.0, 1.0, max(gap, d_floor), a_max, -gap, k_w)
+        v += u[0] * dt
+        gap -= v * dt
+        if gap < 0 and v_in is None:
+            v_in = v
+        deepest = max(deepest, -gap)
+    a_b = avg.BRAKE_SHARE * a_max
+    assert v_in is not None and v_in <= 1.05 * np.sqrt(2 * a_b * d_floor)
+    assert deepest <= 1.1 * v_in / (np.e * np.sqrt(k_w))
+    assert abs(v) < 1e-3
+
+
+def test_guard_wall_starts_at_zero_force_on_the_standoff():
+    e = np.array([1.0, 0.0, 0.0])
+    pushes = []
+    for depth in (-1e-9, 1e-7, 2e-3):
+        u = np.zeros(6)
+        avg.guard_threat(u, 0.2, e, 1.0, 0.0, 0.01, 10.0, depth, 300.0)
+        pushes.append(u[0])
+    k = 300.0
+    assert pushes[1] == pytest.approx(pushes[0], abs=1e-3)  # no jump as the threat crosses in
+    # two millimetres in (beyond v / (WALL_ONSET √k)), the full critically damped wall
+    assert pushes[2] == pytest.approx(-(k * 2e-3 + 2 * np.sqrt(k) * 0.2))
 
 
 def test_dodge_fades_out_as_the_closest_approach_arrives():

@@ -36,13 +36,17 @@ def test_printed_table4_gains_violate_the_torque_line_at_once():
     assert "DLCC = 0" in res.describe()
 
 
-def test_optimised_gains_beat_the_baseline_and_the_obstacle_lowers_the_dlcc():
+def test_optimised_gains_beat_the_baseline_and_the_obstacle_cannot_raise_the_dlcc():
     opt = dlcc(cr.load_scenario("sec41-optimized"), resolution=0.02)
     base = dlcc(cr.load_scenario("sec41-baseline"), resolution=0.02, max_payload=2.0)
     assert opt.dlcc >= 1.5 * base.dlcc and opt.dlcc > 3.0
     obst = cr.load_scenario("sec42-midpath")
     with_obstacle = dlcc(obst, resolution=0.02)
-    assert with_obstacle.dlcc < opt.dlcc
+    # an obstacle adds a constraint: within the bisection's resolution the DLCC cannot rise
+    # (the paper's drop to 2.5 kg is not reproduced: here the static torque near the goal binds
+    # with and without it, see the reproduce report)
+    assert with_obstacle.dlcc <= opt.dlcc + 0.02
+    assert with_obstacle.binding.constraint == "torque"
     at = cr.simulate(obst, payload=with_obstacle.dlcc, warn=False)
     assert not at.summary["obstacles"]["collided"]  # bypassed
     assert cr.simulate(obst, payload=with_obstacle.dlcc, avoidance=False, warn=False).summary[

@@ -372,7 +372,8 @@ def _cmd_campaign(args):
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers: needs at least one worker, got {args.workers}")
     cases = draw_cases(args.runs, seed=args.seed)
-    s = summarize_campaign(run_campaign(cases, law=args.law, n_workers=args.workers))
+    rows = run_campaign(cases, law=args.law, n_workers=args.workers)
+    s = summarize_campaign(rows)
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
         f"{s['collisions']} collisions, {s['final_error_over_1cm']} final errors ≥ 1 cm, "
@@ -384,6 +385,9 @@ def _cmd_campaign(args):
         why = f["first_collision"] or f"final error {f['final_error']:.3f} m"
         print(f"  case {f['index']:4d} ({kind}): {why}")
     if args.out:
+        from dataclasses import asdict
+
+        s.update(seed=args.seed, law=args.law, cases=[asdict(c) for c in cases], per_case=rows)
         write_json(s, args.out)
     return 0
 
@@ -556,7 +560,8 @@ def build_parser():
     s.add_argument("--seed", type=int, default=20261213, help="random seed")
     s.add_argument("--law", choices=["guarded", "paper"], default="guarded")
     s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
-    s.add_argument("--out", help="write the summary as JSON to this file")
+    s.add_argument("--out", help="write the summary, the seed, the law, every case and every "
+                   "case's outcome as JSON to this file")  # fmt: skip
     s.set_defaults(func=_cmd_campaign)
 
     s = sub.add_parser(

@@ -20,7 +20,15 @@ that the paper's law shows on a suspended robot:
    (:func:`guard_threat`); a predicted near miss gets the lateral acceleration that widens
    it (:func:`dodge_threat`), so a moving obstacle is dodged across its path rather than
    fled from;
-6. a command that would need a tension below the floor is replaced by the nearest one that
+6. no term switches on or off in one sample (which made the commanded tensions alternate
+   every sample, or jump by up to 12 N): each fades in over a band of distance or speed
+   (:func:`_ramp`): the set-point term as the obstacle comes within one margin inside
+   ``ρ`` of the straight way or its closing speed rises from half ``CLOSING_SPEED``; each
+   threat over the first margin inside the safety sphere, a cable's also as it becomes the
+   nearer part; the dodge over speed, horizon and standoff; the wall's damping with depth;
+   the braking bound is continuous in the closing speed, and the tangent turns instead of
+   flipping where the goal lies opposite the anchors' side;
+7. a command that would need a tension below the floor is replaced by the nearest one that
    does not and that still keeps every threat's approach bound (as a penalty ten times
    the command's weight: :func:`cablerobot.core.control.tension_feasible_command`): a
    suspended robot brakes an upward approach only as fast as gravity allows, so the
@@ -35,7 +43,7 @@ from numba import njit
 from .avoidance_paper import adaptive_gains, tangent
 from .control import add_regulator_input
 from .scene import segment_distance
-from .vec3 import axpy, dot, norm, scale, sub, unit, vec
+from .vec3 import axpy, cross, dot, norm, scale, sub, unit, vec
 
 #: closing speed below which the guarded law does not count a threat as closing in [m/s]
 CLOSING_SPEED = 0.01
@@ -47,6 +55,8 @@ DODGE_TAU_MIN = 0.1
 BRAKE_SHARE = 0.1
 #: rate at which a closing threat's speed is held to the braking curve [1/s]
 SPEED_GAIN = 10.0
+#: the wall's damping is full once the closing speed is below this × √k_w × depth
+WALL_ONSET = 10.0
 #: most acceleration away from the anchors that giving way to the tension floor may add [m/s²]
 FALL_LIMIT = 2.0
 
@@ -66,24 +76,36 @@ class Threats(NamedTuple):
     rel_velocity: np.ndarray  #: (k, 3) threat point's velocity relative to the obstacle [m/s]
     standoff: np.ndarray  #: (k,) ρ, the standoff radius [m]
     depth: np.ndarray  #: (k,) how far the threat point is inside the standoff [m]
+    weight: np.ndarray  #: (k,) share in [0, 1] of this threat's bound and dodge applied
 
 
 @njit(cache=True)
 def threat_buffers(k):
     """An uninitialised :class:`Threats` with ``k`` rows."""
     return Threats(np.empty((k, 3)), np.empty(k), np.empty(k), np.empty(k), np.empty(k),
-                   np.empty((k, 3)), np.empty((k, 3)), np.empty(k), np.empty(k))  # fmt: skip
+                   np.empty((k, 3)), np.empty((k, 3)), np.empty(k), np.empty(k),
+                   np.empty(k))  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _ramp(x, lo, hi):
+    """0 below ``lo``, 1 above ``hi``, linear between: a switch made continuous."""
+    if hi <= lo:
+        return 1.0 if x >= hi else 0.0
+    return min(max((x - lo) / (hi - lo), 0.0), 1.0)
 
 
 @njit(cache=True)
-def _perp_unit(a, e2, tol):
-    """Unit component of ``a`` perpendicular to the unit ``e2``, and whether it is usable."""
+def _perp_unit(a, e2, lo, hi):
+    """Unit component of ``a`` perpendicular to the unit ``e2``, and its weight: 0 where that
+    component is below ``lo`` of ``‖a‖``, 1 above ``hi``, linear between (its direction is
+    ill-defined as it vanishes, so it fades out instead of switching)."""
     perp = axpy(-dot(a, e2), e2, a)
     npp = norm(perp)
     na = norm(a)
-    if na > 0.0 and npp > tol * na:
-        return unit(perp), True
-    return perp, False
+    if na == 0.0 or npp == 0.0:
+        return perp, 0.0
+    return unit(perp), _ramp(npp / na, lo * 1.0, hi * 1.0)
 
 
 @njit(cache=True)
@@ -93,19 +115,30 @@ def slide(V2, to_anchors, to_goal, V1, V1_fallback):
     if n2 == 0.0:
         return (1.0, 0.0, 0.0)
     e2 = (V2[0] / n2, V2[1] / n2, V2[2] / n2)
-    up, ok_up = _perp_unit(to_anchors, e2, 0.2)
-    side, ok_side = _perp_unit(to_goal, e2, 1e-3)
-    if ok_up and ok_side:
-        both = (up[0] + side[0], up[1] + side[1], up[2] + side[2])
-        nb = norm(both)
-        if nb > 1e-6:  # round the anchors' side without turning back from the goal
-            return (both[0] / nb, both[1] / nb, both[2] / nb)
-        return side
-    if ok_up:
-        return up
-    if ok_side:
-        return side
+    # each tangent fades out as its direction vanishes: the anchors' from 20 % of to_anchors
+    # down to 10 % (the former cut-off at 20 %), the goal's over its last 2 % (a wider band
+    # weakens the sideways pull that settles the end-effector nearest a blocked goal)
+    up, w_up = _perp_unit(to_anchors, e2, 0.1, 0.2)
+    side, w_side = _perp_unit(to_goal, e2, 0.0, 0.02)
+    both = (w_up * up[0] + w_side * side[0], w_up * up[1] + w_side * side[1],
+            w_up * up[2] + w_side * side[2])  # fmt: skip
+    rest = 1.0 - max(w_up, w_side)
     n3, _ = tangent(V1, V2, V1_fallback)
+    if rest > 0.0:
+        both = axpy(rest, n3, both)
+    # where the goal lies opposite the anchors' side the two cancel and their sum has no
+    # direction: round the obstacle sideways then (e2 × up, one fixed hand), blended in as the
+    # sum shrinks, so that the tangent turns instead of flipping
+    short = 1.0 - _ramp(norm(both), 0.0, 0.5)
+    if short > 0.0:
+        if w_up > 0.0:
+            across = cross(e2, up)
+        else:
+            across = n3
+        both = axpy(short, across, both)
+    nb = norm(both)
+    if nb > 1e-9:
+        return (both[0] / nb, both[1] / nb, both[2] / nb)
     return n3
 
 
@@ -148,21 +181,23 @@ def keep_outside(center, point, radius):
 
 
 @njit(cache=True)
-def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0.0):
+def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0.0, weight=1.0):
     """Guarded law: bound the command's approach towards one threat (modifies ``u`` in place).
 
-    With ``a = u·ê`` the commanded acceleration towards the obstacle: while the threat is not
-    closing in, an approach ``a > 0`` is weighted by ``k_e`` (Eq. (17)'s main-signal gain,
-    applied to the approach only, so the tangential part still carries the end-effector on
-    towards the goal); while it closes in at ``v_c``, its speed is held to the braking curve
+    With ``a = u·ê`` the commanded acceleration towards the obstacle: an approach ``a > 0``
+    is weighted by ``k_e`` (Eq. (17)'s main-signal gain, applied to the approach only, so the
+    tangential part still carries the end-effector on towards the goal), and the closing
+    speed ``v_c`` (negative: receding) is held to the braking curve
     ``v_b = √(2 a_b gap)``, ``a_b = BRAKE_SHARE · a_max · lam`` the braking the threat point
-    is allotted: below the curve ``a`` may not exceed ``SPEED_GAIN (v_b − v_c) / lam``, at or
-    above it ``a`` is held at or below ``−v_c² / (2 gap lam)``, the deceleration that stops it
-    at the standoff (up to ``a_max``). Inside the standoff (``depth > 0``) ``a`` is held at or
-    below ``−(k_w depth + 2√k_w v_c) / lam``,
-    a critically damped wall of stiffness ``k_w`` that pushes the threat back out against
-    whatever carried it in (model error, a moving obstacle). The lever factor ``lam`` enters
-    because the threat point moves ``lam`` times the end-effector's translation.
+    is allotted: ``a`` may not exceed ``(SPEED_GAIN (v_b − v_c) − a_b v_c / v_b) / lam`` (no
+    less than ``−a_max``): the deceleration that follows the curve (``a_b`` on it) plus a
+    proportional pull to it, continuous in ``v_c`` so that the command does not switch
+    between free and braking from sample to sample. Inside the standoff (``depth > 0``) ``a``
+    is held at or below ``−(k_w depth + 2√k_w min(v_c, c √k_w depth)) / lam``
+    (``c = WALL_ONSET``), a critically damped wall of stiffness ``k_w`` that starts at zero
+    force on the standoff and pushes the threat back out against whatever carried it in
+    (model error, a moving obstacle). The lever factor ``lam`` enters because the threat point
+    moves ``lam`` times the end-effector's translation.
 
     Parameters
     ----------
@@ -184,6 +219,9 @@ def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0
         How far the threat point is inside the standoff [m] (≤ 0 outside).
     stiffness : float
         ``k_w`` [1/s²].
+    weight : float
+        Share of the change applied, in [0, 1]: a threat fades in over a band instead of
+        switching on (its command would jump in one sample).
 
     Returns
     -------
@@ -192,22 +230,27 @@ def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0
     """
     a_in = u[0] * e_hat[0] + u[1] * e_hat[1] + u[2] * e_hat[2]
     target = k_e * a_in if a_in > 0.0 else a_in
-    if v_close > 0.0:
-        v_allowed = np.sqrt(2.0 * BRAKE_SHARE * a_max * lam * gap)
-        if v_close >= v_allowed:
-            target = min(target, -min(v_close * v_close / (2.0 * gap) / lam, a_max))
-        else:
-            target = min(target, SPEED_GAIN * (v_allowed - v_close) / lam)
+    # the curve's own deceleration at this speed (a_b v_c / v_b: exactly a_b on the curve)
+    # plus a proportional pull to it; continuous in v_c (receding too), so the bound cannot
+    # switch between a free and a braking command from one sample to the next
+    a_b = BRAKE_SHARE * a_max * lam
+    v_allowed = np.sqrt(2.0 * a_b * gap)
+    bound = (SPEED_GAIN * (v_allowed - v_close) - a_b * v_close / v_allowed) / lam
+    target = min(target, max(bound, -a_max))
     if depth > 0.0:
-        push = (stiffness * depth + 2.0 * np.sqrt(stiffness) * v_close) / lam
+        # the damping grows in over the first v_c / (c √k_w) of depth (c = WALL_ONSET): zero
+        # force where the threat crosses the standoff, yet full damping almost at once
+        sk = np.sqrt(stiffness)
+        push = (stiffness * depth + 2.0 * sk * min(v_close, WALL_ONSET * sk * depth)) / lam
         target = min(target, -min(push, a_max))
+    target = a_in + weight * (target - a_in)
     for k in range(3):
         u[k] += (target - a_in) * e_hat[k]
     return target
 
 
 @njit(cache=True)
-def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
+def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer, weight=1.0):
     """Guarded law: widen a predicted near miss to the standoff (modifies ``u`` in place).
 
     With the threat point at ``r`` from the obstacle and moving at ``w`` relative to it, the
@@ -222,12 +265,18 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
     perpendicular to ``w``.
     """
     ww = dot(w_vec, w_vec)
-    if ww < CLOSING_SPEED * CLOSING_SPEED:
-        return  # creeping: the approach bound handles it; a prediction would only chatter
-    if norm(r_vec) <= rho and ww < (5.0 * CLOSING_SPEED) ** 2:
-        return  # creeping inside the standoff: the approach bound holds it; a dodge would chatter
+    # creeping (below CLOSING_SPEED, or five times that inside the standoff): the approach
+    # bound handles it and a prediction would only chatter; the dodge fades in over twice
+    # that speed, the speed threshold over a tenth of the standoff, the horizon over its last
+    # quarter, so that no gate switches the command in one sample
+    inside = _ramp(rho - norm(r_vec), 0.0, 0.1 * rho)
+    slow = CLOSING_SPEED * (1.0 + 4.0 * inside)
+    fade = _ramp(np.sqrt(ww), slow, 2.0 * slow)
+    if fade == 0.0:
+        return
     tau = -dot(r_vec, w_vec) / ww
-    if tau <= 0.0 or tau >= horizon:
+    fade *= _ramp(horizon - tau, 0.0, 0.25 * horizon)
+    if tau <= 0.0 or fade == 0.0:
         return
     miss = axpy(tau, w_vec, r_vec)
     nm = norm(miss)
@@ -247,12 +296,13 @@ def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer):
     # miss and the approach bound takes over: a switch there would be a one-sample torque spike
     t_eff = max(tau, DODGE_TAU_MIN)
     a = min(2.0 * (rho - nm) / (t_eff * t_eff) * min(tau / DODGE_TAU_MIN, 1.0) / lam, a_max)
+    a *= weight * fade
     for k in range(3):
         u[k] += a * dirn[k]
 
 
 @njit(cache=True, inline="always")
-def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec):
+def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec, weight):
     """Fill row ``q`` of a :class:`Threats`."""
     for k in range(3):
         thr.direction[q, k] = e_hat[k]
@@ -264,6 +314,7 @@ def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec):
     thr.gap[q] = max(dist - rho, d_floor)
     thr.standoff[q] = rho
     thr.depth[q] = rho - dist
+    thr.weight[q] = weight
 
 
 @njit(cache=True, inline="always")
@@ -315,19 +366,25 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
         V2 = sub(c, p)
         d_oe = norm(V2)
         rel = sub(v, vo)
-        closing = dot(rel, V2) > CLOSING_SPEED * d_oe
+        # closing speed, as a share of CLOSING_SPEED reached from half of it
+        closing = _ramp(dot(rel, V2) / max(d_oe, 1e-12), 0.5 * CLOSING_SPEED, CLOSING_SPEED)
         if avoid.ee_on and d_oe < RR:
             rho = min(radius[j] + r_ee + margin, RR - d_floor)
-            ahead = segment_distance(p, g, c) < rho  # it blocks the straight way to the goal
+            # it blocks the straight way to the goal (fully within ρ, fading out one margin on)
+            ahead = _ramp(-segment_distance(p, g, c), -rho, -(rho - margin))
             k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
             e_hat = scale(1.0 / max(d_oe, 1e-12), V2)
-            _set_threat(thr, n_thr, e_hat, 1.0, k_e_j, d_oe, rho, d_floor, sub(p, c), rel)
+            # fading in over the first margin inside the safety sphere: a moving obstacle's
+            # predicted near miss would otherwise start its dodge at full strength
+            w_in = _ramp(RR - d_oe, 0.0, margin)
+            _set_threat(thr, n_thr, e_hat, 1.0, k_e_j, d_oe, rho, d_floor, sub(p, c), rel, w_in)
             n_thr += 1
-            if ahead or closing:
+            w_sp = max(ahead, closing)
+            if w_sp > 0.0:
                 n3 = slide(V2, to_anchors, to_goal, V1, V1f)
                 # α(d) capped at RR: the temporary set point stays within sensing range
                 sp = keep_outside(c, axpy(min(avoid.c_alpha * d_oe, RR), n3, p), rho)
-                add_regulator_input(X, Xd, sp, X_goal, K_o, k_o, u)
+                add_regulator_input(X, Xd, sp, X_goal, K_o, w_sp * k_o, u)
                 work.ee_active[j] = 1.0
                 work.setpoints[j, 0], work.setpoints[j, 1], work.setpoints[j, 2] = sp
         if not avoid.cables_on:
@@ -344,7 +401,10 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
             # and a closing cable point is braked (or stepped away from a moving obstacle). A
             # set-point push here would balance the main signal far from the goal and hold the
             # end-effector there.
-            if dist >= ee_clear or tc < avoid.t_min or tc > 1.0 or dist == 0.0:
+            # the guard fades in over one margin as the cable becomes the nearer part, and over
+            # one margin inside the safety sphere, so that it does not switch on in one sample
+            w_c = _ramp(ee_clear - dist, 0.0, margin) * _ramp(RR - dist, 0.0, margin)
+            if w_c == 0.0 or tc < avoid.t_min or tc > 1.0 or dist == 0.0:
                 continue
             a = vec(anchors[i])
             Xm = axpy(tc, sub(vec(tips[i]), a), a)
@@ -353,17 +413,18 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
             # sphere it would slow every goal that lies near a cable)
             k_e_j = min(max((dist - rho) / max(margin, d_floor), 0.0), 1.0)
             _set_threat(thr, n_thr, scale(1.0 / dist, sub(c, Xm)), tc, k_e_j, dist, rho,
-                        d_floor, sub(Xm, c), axpy(tc, v, scale(-1.0, vo)))  # fmt: skip
+                        d_floor, sub(Xm, c), axpy(tc, v, scale(-1.0, vo)), w_c)  # fmt: skip
             n_thr += 1
             work.cable_active[j, i] = 1.0
     for k in range(6):
         u[k] += u_main[k]  # the guarded law weights the main signal per threat, below
     for q in range(n_thr):
         dodge_threat(u, thr.offset[q], thr.rel_velocity[q], thr.lever[q], thr.standoff[q],
-                     DODGE_HORIZON, a_max, to_anchors)  # fmt: skip
+                     DODGE_HORIZON, a_max, to_anchors, thr.weight[q])  # fmt: skip
     for q in range(n_thr):
         bounds[q] = guard_threat(u, thr.closing_speed[q], thr.direction[q], thr.lever[q],
-                                 thr.k_e[q], thr.gap[q], a_max, thr.depth[q], wall)  # fmt: skip
+                                 thr.k_e[q], thr.gap[q], a_max, thr.depth[q], wall,
+                                 thr.weight[q])  # fmt: skip
         limits[q, 0:3] = thr.direction[q]
         limits[q, 3:6] = 0.0
     # giving way may not drop the end-effector away from the anchors faster than FALL_LIMIT
