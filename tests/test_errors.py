@@ -205,3 +205,42 @@ def test_a_divergence_is_not_called_a_singularity():
     r = cr.simulate(sc, payload=1e9)
     assert r.summary["status"] == "diverged" and "jumped" in r.summary["message"]
     assert np.abs(r.X[:, 4]).max() < 0.1  # the logged pitch never came near π/2
+
+
+def test_the_public_api_is_typed():
+    """Every public function and method exported by the package annotates its parameters and
+    return (the names resolve: no stale hint)."""
+    import inspect
+    import typing
+
+    import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    import cablerobot as cr
+
+    # names imported for type checkers only (under TYPE_CHECKING)
+    ns = {"Scenario": cr.Scenario, "pd": pd, "Axes": Axes, "Figure": Figure,
+          "ArrayLike": ArrayLike}  # fmt: skip
+
+    def check(fn, where):
+        sig = inspect.signature(fn)
+        hints = typing.get_type_hints(fn, localns=ns)
+        for name, p in sig.parameters.items():
+            if name in ("self", "cls") or p.kind in (p.VAR_KEYWORD, p.VAR_POSITIONAL):
+                continue
+            assert name in hints, f"{where}: parameter {name} has no type hint"
+        assert "return" in hints, f"{where}: no return type"
+
+    for name in cr.__all__:
+        obj = getattr(cr, name)
+        if inspect.isfunction(obj):
+            check(inspect.unwrap(obj), name)
+    for cls in (cr.Robot, cr.Result, cr.Scenario, cr.LQRSettings, cr.PDSettings):
+        for name, member in vars(cls).items():
+            if name.startswith("_"):
+                continue
+            fn = member.fget if isinstance(member, property) else member
+            if inspect.isfunction(fn):
+                check(fn, f"{cls.__name__}.{name}")

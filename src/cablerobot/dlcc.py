@@ -10,8 +10,12 @@ need not be monotone in the payload, the whole grid is scanned and any feasible 
 the first violation is reported.
 """
 
+from __future__ import annotations
+
 import sys
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +23,9 @@ from .errors import CableRobotError, ConfigError, PoseError
 from .parallel import pmap
 from .simulation import simulate
 from .verdict import R_E, Violation, check_constraints
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -31,7 +38,13 @@ class Evaluation:
     margins: dict
 
 
-def evaluate(scenario, payload, accuracy=R_E, torque="eq2", model_knows=True):
+def evaluate(
+    scenario: Scenario,
+    payload: float,
+    accuracy: float = R_E,
+    torque: str = "eq2",
+    model_knows: bool = True,
+) -> Evaluation:
     """Simulate ``scenario`` with ``payload`` [kg] and check every constraint.
 
     A payload that the tension limits cannot hold at rest at the start or the goal is a
@@ -84,7 +97,7 @@ class DLCCResult:
     upper: Evaluation | None = None
     notes: list = field(default_factory=list)
 
-    def describe(self):
+    def describe(self) -> str:
         """A short report for people."""
         lines = [f"DLCC = {self.dlcc:.3f} kg (resolution {self.resolution} kg, {self.runs} runs)"]
         if self.binding is not None:
@@ -99,8 +112,17 @@ class DLCCResult:
         return "\n".join(lines)
 
 
-def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_workers=None,
-         progress=None, torque="eq2", model_knows=True):  # fmt: skip
+def dlcc(
+    scenario: Scenario,
+    resolution: float = 0.01,
+    max_payload: float = 8.0,
+    step: float = 0.5,
+    accuracy: float = R_E,
+    n_workers: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    torque: str = "eq2",
+    model_knows: bool = True,
+) -> DLCCResult:
     """DLCC of a scenario by the paper's incremental search, refined by bisection.
 
     Parameters
@@ -186,12 +208,14 @@ def dlcc(scenario, resolution=0.01, max_payload=8.0, step=0.5, accuracy=R_E, n_w
     return DLCCResult(lo.payload, hi.violations[0], resolution, scan, above, runs, lo, hi)
 
 
-def print_progress(text):
+def print_progress(text: str) -> None:
     """Progress to standard error (used by the command line)."""
     print(f"  … {text}", file=sys.stderr, flush=True)
 
 
-def static_bound_near_goal(scenario, accuracy=R_E, directions=200, seed=0):
+def static_bound_near_goal(
+    scenario: Scenario, accuracy: float = R_E, directions: int = 200, seed: int = 0
+) -> float:
     """Largest static torque bound [kg] over end points within ``accuracy`` of the goal.
 
     A run that ends anywhere inside the error sphere meets the accuracy constraint; the
@@ -212,7 +236,7 @@ def static_bound_near_goal(scenario, accuracy=R_E, directions=200, seed=0):
     return best
 
 
-def static_goal_bound(scenario):
+def static_goal_bound(scenario: Scenario) -> float:
     """Payload at which the static torque at the goal reaches a motor's stall torque [kg].
 
     At rest ``τ = r T`` and the tensions are proportional to the total mass, so the bound is
@@ -234,7 +258,7 @@ class GainSearch:
     best_dlcc: float
     table: list
 
-    def describe(self):
+    def describe(self) -> str:
         lines = ["q_pos(z)  q_pos(other)  q_vel   DLCC [kg]  binding"]
         for row in sorted(self.table, key=lambda r: -r["dlcc"]):
             lines.append(
@@ -245,18 +269,18 @@ class GainSearch:
 
 
 def optimize_gains(
-    scenario,
-    qz=(1.0, 5.0, 25.0, 100.0),
-    qo=(0.2, 1.0, 5.0),
-    qv=(0.1, 1.0, 10.0),
-    resolution=0.05,
-    max_payload=8.0,
-    step=0.5,
-    n_workers=None,
-    progress=None,
-    accuracy=R_E,
+    scenario: Scenario,
+    qz: Sequence[float] = (1.0, 5.0, 25.0, 100.0),
+    qo: Sequence[float] = (0.2, 1.0, 5.0),
+    qv: Sequence[float] = (0.1, 1.0, 10.0),
+    resolution: float = 0.05,
+    max_payload: float = 8.0,
+    step: float = 0.5,
+    n_workers: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    accuracy: float = R_E,
     **reading,
-):
+) -> GainSearch:
     """Grid search of LQR weights (per axis group, ``R = I``) that maximises the DLCC.
 
     The groups are the vertical position weight ``q_pos(z)``, the position weight of the other

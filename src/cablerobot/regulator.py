@@ -7,10 +7,13 @@ optimal input is ``u* = −R⁻¹ Bᵀ S e_r`` where ``S`` solves the continuous
 equation. There is no integral term (``K_i = 0``; see the notes on Eq. (3)–(4)).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike
 
 from .errors import ControllerError
 from .validation import per_item
@@ -18,7 +21,9 @@ from .validation import per_item
 DOF_NAMES = ("x", "y", "z", "psi", "theta", "phi")
 
 
-def lqr_gain(A, B, Q, R, *, full=False):
+def lqr_gain(
+    A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, *, full: bool = False
+) -> np.ndarray | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Continuous-time LQR gain ``K = R⁻¹ Bᵀ S`` with ``AᵀS + SA − SBR⁻¹BᵀS + Q = 0``.
 
     Parameters
@@ -58,7 +63,7 @@ def lqr_gain(A, B, Q, R, *, full=False):
     return K, S, np.linalg.eigvals(A - B @ K)
 
 
-def error_system():
+def error_system() -> tuple[np.ndarray, np.ndarray]:
     """``(A, B)`` of the linearised 6-DOF error system ``ë = u`` (12 states, 6 inputs)."""
     A = np.zeros((12, 12))
     A[:6, 6:] = np.eye(6)
@@ -104,13 +109,13 @@ class LQRSettings:
 
     kind = "lqr"
 
-    def gain(self):
+    def gain(self) -> np.ndarray:
         """Gain matrix ``K``, shape (6, 12), of ``u* = −K e_r`` (Eq. (5))."""
         A, B = error_system()
         Q = np.diag(np.concatenate([self.q_pos, self.q_vel]))
         return lqr_gain(A, B, Q, np.diag(self.r))
 
-    def describe(self):
+    def describe(self) -> str:
         """Plain-text statement of the weights."""
         return f"LQR q_pos={self.q_pos.tolist()} q_vel={self.q_vel.tolist()} r={self.r.tolist()}"
 
@@ -136,10 +141,10 @@ class PDSettings:
 
     kind = "pd"
 
-    def gain(self):
+    def gain(self) -> np.ndarray:
         """Gain matrix ``[diag(K_p), diag(K_d)]``, shape (6, 12)."""
         return np.hstack([np.diag(self.kp), np.diag(self.kd)])
 
-    def describe(self):
+    def describe(self) -> str:
         """Plain-text statement of the gains."""
         return f"PD kp={self.kp.tolist()} kd={self.kd.tolist()}"

@@ -5,10 +5,13 @@ arrays to the compiled functions. Any number of cables ``n`` is accepted by the 
 6-DOF regulator needs ``n ≥ 6`` and S_J of rank 6 (:func:`controllability`).
 """
 
+from __future__ import annotations
+
 import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .core import dynamics, kinematics, motors
 from .core import tension_distribution as td
@@ -25,7 +28,7 @@ ANGLE_LIMIT = 4 * np.pi
 SINGULAR_RCOND = 1e-9
 
 
-def check_pose(X, name="pose"):
+def check_pose(X: ArrayLike, name: str = "pose") -> np.ndarray:
     """Return ``X`` as a finite (6,) pose away from the Euler-rate singularity.
 
     Raises
@@ -164,15 +167,15 @@ class Robot:
     # -- basic properties -------------------------------------------------------------------
 
     @property
-    def n_cables(self):
+    def n_cables(self) -> int:
         """Number of cables ``n``."""
         return self.anchors.shape[0]
 
-    def with_changes(self, **changes):
+    def with_changes(self, **changes) -> Robot:
         """A copy with some fields replaced (checked again)."""
         return replace(self, **changes)
 
-    def model(self, payload=0.0, mass=None):
+    def model(self, payload: float = 0.0, mass: float | None = None) -> Model:
         """The core's :class:`~cablerobot.core.model.Model` of this robot.
 
         Parameters
@@ -199,11 +202,11 @@ class Robot:
 
     # -- kinematics -------------------------------------------------------------------------
 
-    def cable_vectors(self, X):
+    def cable_vectors(self, X: ArrayLike) -> np.ndarray:
         """World-frame vectors from each anchor to its attachment, (n, 3) [m]."""
         return kinematics.cable_vectors(check_pose(X, "X"), self.anchors, self.attachments)
 
-    def cable_lengths(self, X):
+    def cable_lengths(self, X: ArrayLike) -> np.ndarray:
         """Cable lengths ``q(X)``, (n,) [m].
 
         Examples
@@ -215,7 +218,7 @@ class Robot:
         """
         return kinematics.cable_lengths(check_pose(X, "X"), self.anchors, self.attachments)
 
-    def jacobian(self, X):
+    def jacobian(self, X: ArrayLike) -> np.ndarray:
         """Jacobian ``S_J = ∂q/∂X`` of Eq. (1), (n, 6)."""
         X = check_pose(X, "X")
         S = kinematics.jacobian(X, self.anchors, self.attachments)
@@ -225,21 +228,29 @@ class Robot:
             )
         return S
 
-    def jacobian_dot(self, X, Xd):
+    def jacobian_dot(self, X: ArrayLike, Xd: ArrayLike) -> np.ndarray:
         """Time derivative ``Ṡ_J`` of the Jacobian along ``Ẋ``, (n, 6)."""
         X = check_pose(X, "X")
         Xd = as_array(Xd, "Xd", (6,))
         return kinematics.jacobian_dot(X, Xd, self.anchors, self.attachments)
 
-    def length_rates(self, X, Xd):
+    def length_rates(self, X: ArrayLike, Xd: ArrayLike) -> np.ndarray:
         """Cable length rates ``q̇ = S_J Ẋ``, (n,) [m/s]."""
         return self.jacobian(X) @ as_array(Xd, "Xd", (6,))
 
-    def drum_speeds(self, X, Xd):
+    def drum_speeds(self, X: ArrayLike, Xd: ArrayLike) -> np.ndarray:
         """Drum speeds ``β̇ = −q̇/r``, (n,) [rad/s] (Eq. (2))."""
         return motors.drum_speeds(self.length_rates(X, Xd), self.drum_radius)
 
-    def forward_kinematics(self, q, X_guess=None, *, tol=1e-12, max_iter=50, max_jump=None):
+    def forward_kinematics(
+        self,
+        q: ArrayLike,
+        X_guess: ArrayLike | None = None,
+        *,
+        tol: float = 1e-12,
+        max_iter: int = 50,
+        max_jump: float | None = None,
+    ) -> np.ndarray:
         """Pose from measured cable lengths, by Gauss–Newton on ``q(X) = q_meas``.
 
         The angles returned are the canonical ones of the rotation found: ψ, φ in (−π, π],
@@ -322,19 +333,21 @@ class Robot:
 
     # -- dynamics ---------------------------------------------------------------------------
 
-    def mass_matrix(self, X, payload=0.0):
+    def mass_matrix(self, X: ArrayLike, payload: float = 0.0) -> np.ndarray:
         """Inertia matrix ``D(X)`` of Eq. (1), (6, 6)."""
         return dynamics.mass_matrix(check_pose(X, "X"), self.model(payload).mass, self.inertia)
 
-    def coriolis(self, X, Xd):
+    def coriolis(self, X: ArrayLike, Xd: ArrayLike) -> np.ndarray:
         """Velocity-product vector ``C(X, Ẋ)`` of Eq. (1), (6,)."""
         return dynamics.coriolis(check_pose(X, "X"), as_array(Xd, "Xd", (6,)), self.inertia)
 
-    def gravity_force(self, payload=0.0):
+    def gravity_force(self, payload: float = 0.0) -> np.ndarray:
         """Generalised gravity term ``ĝ`` of Eq. (1), (6,) [N]."""
         return dynamics.gravity_vector(self.model(payload).mass, self.gravity)
 
-    def forward_dynamics(self, X, Xd, T, payload=0.0):
+    def forward_dynamics(
+        self, X: ArrayLike, Xd: ArrayLike, T: ArrayLike, payload: float = 0.0
+    ) -> np.ndarray:
         """Pose acceleration ``Ẍ`` from cable tensions ``T``, Eq. (1).
 
         Parameters
@@ -358,7 +371,14 @@ class Robot:
             raise PoseError("X: the inertia matrix D(X) is singular")
         return Xdd
 
-    def inverse_dynamics(self, X, Xd, Xdd, payload=0.0, method="qp"):
+    def inverse_dynamics(
+        self,
+        X: ArrayLike,
+        Xd: ArrayLike,
+        Xdd: ArrayLike,
+        payload: float = 0.0,
+        method: str = "qp",
+    ) -> np.ndarray:
         """Cable tensions that produce ``Ẍ``: ``S_Jᵀ T = −(D Ẍ + C + ĝ)``, Eq. (2).
 
         For ``n = 6`` the solution is unique (and may hold negative tensions, which mean the
@@ -410,16 +430,18 @@ class Robot:
             )
         return T
 
-    def reference_tension(self):
+    def reference_tension(self) -> np.ndarray:
         """Reference of the tension distribution, (n,) [N]: the middle of the limits, or
         ``t_min`` where ``t_max`` is infinite."""
         return np.where(np.isfinite(self.t_max), 0.5 * (self.t_min + self.t_max), self.t_min)
 
-    def static_tensions(self, X, payload=0.0):
+    def static_tensions(self, X: ArrayLike, payload: float = 0.0) -> np.ndarray:
         """Tensions holding the end-effector at rest at ``X``, (n,) [N]."""
         return self.inverse_dynamics(X, np.zeros(6), np.zeros(6), payload)
 
-    def motor_torques(self, X, Xd, Xdd, payload=0.0):
+    def motor_torques(
+        self, X: ArrayLike, Xd: ArrayLike, Xdd: ArrayLike, payload: float = 0.0
+    ) -> np.ndarray:
         """Tensions and motor torques for a motion ``(X, Ẋ, Ẍ)``, Eq. (2).
 
         Returns
@@ -442,7 +464,7 @@ class Robot:
         )
         return T, tau
 
-    def torque_envelope(self, omega):
+    def torque_envelope(self, omega: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper motor torque bounds at drum speeds ``omega`` [rad/s], each (…, n)."""
         omega = np.asarray(omega, dtype=float)
         return motors.torque_envelope(omega, self.stall_torque, self.no_load_speed)
@@ -468,7 +490,7 @@ def _tension_limits(t_min, t_max, n):
     return {"t_min": lo, "t_max": hi}
 
 
-def controllability(robot, X):
+def controllability(robot: Robot, X: ArrayLike) -> dict:
     """Why a 6-DOF regulator cannot control ``robot`` at ``X``, or None if it can.
 
     A cable robot controls every DOF of its end-effector where ``S_J`` has rank 6; with fewer

@@ -28,6 +28,10 @@ With ``com`` given, the attachments are moved to the centre of mass (the frame e
 :attr:`~cablerobot.robot.Robot.com_offset`. The file reference is ``docs/robot-file.md``.
 """
 
+from __future__ import annotations
+
+import os
+
 import numpy as np
 
 from .caspr_file import is_caspr, load_caspr
@@ -38,7 +42,7 @@ from .tomlfields import Table, read_toml
 from .validation import as_array, as_float, per_item
 
 
-def load_robot(name_or_path):
+def load_robot(name_or_path: str | os.PathLike) -> Robot:
     """Load a robot from a bundled name (``"icasbot"``), a TOML file, or a CASPR model.
 
     A CASPR model is named by its ``*_bodies.xml`` or ``*_cables.xml`` file or by the folder

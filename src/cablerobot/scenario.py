@@ -1,12 +1,15 @@
 """The :class:`Scenario`: a robot, a regulation task, payloads and a controller."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .core import tension_distribution as td
+from .core.avoidance import AvoidSettings
 from .core.integrator import PLANT_MOTOR, PLANT_TENSION, Loop
-from .core.scene import clearances
+from .core.scene import Obstacles, clearances
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import ConfigError, ControllerError, PoseError
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
@@ -202,17 +205,17 @@ class Scenario:
                     )
 
     @property
-    def n_steps(self):
+    def n_steps(self) -> int:
         """Number of integration steps."""
         return round(self.duration / self.dt)
 
     @property
-    def hold(self):
+    def hold(self) -> float:
         """Controller period actually used [s]: ``control_period``, or ``dt`` if unset."""
         return self.dt if self.control_period is None else self.control_period
 
     @property
-    def ctrl_every(self):
+    def ctrl_every(self) -> int:
         """Controller period in integration steps."""
         return round(self.hold / self.dt)
 
@@ -228,7 +231,7 @@ class Scenario:
                 f"duration={self.duration:g} s, payload={self.payload:g} kg"
                 + "".join(f", {e}" for e in extra) + ")")  # fmt: skip
 
-    def loop(self):
+    def loop(self) -> Loop:
         """The core's :class:`~cablerobot.core.integrator.Loop` of this scenario."""
         return Loop(
             n_steps=int(self.n_steps),
@@ -239,31 +242,31 @@ class Scenario:
             stop_on_collision=bool(self.stop_on_collision),
         )
 
-    def distribution_method(self):
+    def distribution_method(self) -> int:
         """The tension-distribution method actually used (``"auto"`` resolved)."""
         if self.tension_distribution != "auto":
             return self.tension_distribution
         return "exact" if self.robot.n_cables == 6 else "qp"
 
-    def distribution(self):
+    def distribution(self) -> td.Distribution:
         """The core's :class:`~cablerobot.core.tension_distribution.Distribution`."""
         return td.Distribution(
             DISTRIBUTIONS[self.distribution_method()],
             np.ascontiguousarray(self.robot.reference_tension()),
         )
 
-    def packed_obstacles(self):
+    def packed_obstacles(self) -> Obstacles:
         """The core's :class:`~cablerobot.core.scene.Obstacles`."""
         return pack_obstacles(self.obstacles)
 
-    def packed_avoidance(self, enabled=True):
+    def packed_avoidance(self, enabled: bool = True) -> AvoidSettings:
         """The core's :class:`~cablerobot.core.avoidance.AvoidSettings` (all terms off without
         settings or when not ``enabled``)."""
         if self.avoidance is None:
             return no_avoidance(self.robot.ee_radius)
         return self.avoidance.pack(self.robot.ee_radius, enabled)
 
-    def with_changes(self, **changes):
+    def with_changes(self, **changes) -> Scenario:
         """A copy with some fields replaced (checked again)."""
         return replace(self, **changes)
 

@@ -55,6 +55,9 @@ Layout (see ``data/scenarios/`` for the bundled paper cases)::
     final_pose = [...]
 """
 
+from __future__ import annotations
+
+import os
 from pathlib import Path
 
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
@@ -67,7 +70,7 @@ from .scenario import Scenario
 from .tomlfields import Table, read_toml
 
 
-def load_scenario(name_or_path):
+def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
     """Load a scenario from a bundled name or a TOML file path.
 
     Raises

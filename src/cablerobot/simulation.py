@@ -6,8 +6,11 @@ summary (and raises a :class:`~cablerobot.errors.SlackCableWarning`), and a run 
 diverges or meets a singular pose ends there, with its status and time in the summary.
 """
 
+from __future__ import annotations
+
 import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +19,14 @@ from .core import integrator
 from .core.digital_loop import run_digital_loop
 from .errors import SimulationError, SlackCableWarning
 from .verdict import run_verdict, torque_share
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    from .scenario import Scenario
 
 _STATUS = {
     integrator.STATUS_OK: ("ok", "completed"),
@@ -98,7 +109,7 @@ class Result:
                 f"{self.tensions.shape[1]}, final_position_error="
                 f"{s.get('final_position_error_norm', float('nan')):.4g} m)")  # fmt: skip
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pd.DataFrame:
         """Every logged signal as a :class:`pandas.DataFrame`, one row per sample, the columns
         of ``results.csv`` (:func:`cablerobot.output.csv_columns`); needs the optional
         ``tables`` extra (``pip install 'cablerobot[tables]'``)."""
@@ -112,28 +123,36 @@ class Result:
 
         return pd.DataFrame(result_table(self), columns=csv_columns(self))
 
-    def plot_pose(self, ax=None, part="position", goal=None, title=None):
+    def plot_pose(
+        self,
+        ax: Axes | None = None,
+        part: str = "position",
+        goal: ArrayLike | None = None,
+        title: str | None = None,
+    ) -> Figure:
         """Position or Euler angles against time on ``ax`` (or a new figure); returns the
         :class:`matplotlib.figure.Figure` (:func:`cablerobot.result_plots.plot_pose`)."""
         from . import result_plots
 
         return result_plots.plot_pose(self, ax, part=part, goal=goal, title=title)
 
-    def plot_tensions(self, ax=None, commanded=False, title=None):
+    def plot_tensions(
+        self, ax: Axes | None = None, commanded: bool = False, title: str | None = None
+    ) -> Figure:
         """Cable tensions against time; returns the figure
         (:func:`cablerobot.result_plots.plot_tensions`)."""
         from . import result_plots
 
         return result_plots.plot_tensions(self, ax, commanded=commanded, title=title)
 
-    def plot_torques(self, ax=None, title=None):
+    def plot_torques(self, ax: Axes | None = None, title: str | None = None) -> Figure:
         """Motor torques against time; returns the figure
         (:func:`cablerobot.result_plots.plot_torques`)."""
         from . import result_plots
 
         return result_plots.plot_torques(self, ax, title=title)
 
-    def plot_clearance(self, ax=None, title=None):
+    def plot_clearance(self, ax: Axes | None = None, title: str | None = None) -> Figure:
         """Clearances to each obstacle against time; returns the figure
         (:func:`cablerobot.result_plots.plot_clearance`)."""
         from . import result_plots
@@ -141,20 +160,27 @@ class Result:
         return result_plots.plot_clearance(self, ax, title=title)
 
     @property
-    def verdict(self):
+    def verdict(self) -> dict:
         """The physical verdict (:func:`cablerobot.verdict.run_verdict`): ``ok``, every violated
         limit with its time, cable and size, and one line of ``text``."""
         return self.summary["verdict"]
 
     @property
-    def ok(self):
+    def ok(self) -> bool:
         """True if the run completed (the integration finished; see :attr:`verdict` for whether
         hardware could have made it)."""
         return self.summary["status"] == "ok"
 
 
 @recovering
-def simulate(scenario, *, payload=None, model_payload=None, avoidance=True, warn=True):
+def simulate(
+    scenario: Scenario,
+    *,
+    payload: float | None = None,
+    model_payload: float | None = None,
+    avoidance: bool = True,
+    warn: bool = True,
+) -> Result:
     """Simulate a scenario.
 
     Parameters
