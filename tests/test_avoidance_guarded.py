@@ -116,3 +116,14 @@ def test_dodge_fades_out_as_the_closest_approach_arrives():
     assert np.max(np.abs(np.diff(a[:, 0]))) < 0.5  # no jump anywhere, in particular near τ* = 0
     assert dodge(1e-6)[0] < 1e-3
     assert dodge(0.3)[0] == pytest.approx(2 * (0.1 - 0.02) / 0.3**2)
+
+
+@given(vec, vec, st.floats(0.01, 1.0))
+def test_keep_outside_moves_an_inner_point_radially_onto_the_sphere(c, p, radius):
+    out = np.array(avg.keep_outside(tuple(c), tuple(p), radius))
+    d = np.linalg.norm(p - c)
+    if d >= radius or d == 0.0:
+        np.testing.assert_array_equal(out, p)  # outside (or at the centre): unchanged
+    else:
+        assert np.linalg.norm(out - c) == pytest.approx(radius, rel=1e-12)
+        np.testing.assert_allclose((out - c) / radius, (p - c) / d, atol=1e-12)  # same ray

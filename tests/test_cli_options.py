@@ -126,6 +126,13 @@ def test_campaign_runs_seed_law_workers_out(tmp_path, capsys):
     assert s1["cases"] == s3["cases"] and s1["per_case"] != s3["per_case"]  # same cases, other law
 
 
+def test_engine_dask_gives_the_local_campaign(tmp_path, capsys):
+    local, dask = tmp_path / "l.json", tmp_path / "d.json"
+    main(["campaign", "--runs", "2", "--workers", "1", "--out", str(local)])
+    main(["campaign", "--runs", "2", "--engine", "dask", "--workers", "2", "--out", str(dask)])
+    assert json.loads(local.read_text())["per_case"] == json.loads(dask.read_text())["per_case"]
+
+
 def test_validate_seed_changes_the_random_states(tmp_path, capsys):
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     main(["validate", "sec31-qz5", "--states", "2", "--seed", "1", "--out", str(a)])
@@ -140,7 +147,7 @@ def test_every_option_of_every_command_is_exercised_here():
     p = build_parser()
     sub = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction))
     here = Path(__file__).read_text()
-    others = ("test_cli.py", "test_output.py", "test_reproduce.py")
+    others = ("test_cli.py", "test_output.py", "test_reproduce.py", "test_sweep.py")
     elsewhere = "".join(Path(__file__).with_name(n).read_text() for n in others)
     missing = []
     for name, sp in sub.choices.items():

@@ -109,3 +109,56 @@ def test_tension_feasible_command_keeps_the_approach_limits():
     assert v[0] < free[0] - 0.1
     ref = _qp_reference(X, Xd, u, model, 1.0, W, E, b, PENALTY_WEIGHT)
     np.testing.assert_allclose(v, ref, atol=1e-4)
+
+
+def test_the_regulator_input_achieves_the_riccati_cost_on_the_error_system():
+    """Eq. (5) closed on the linearised error system ë = u (Eq. (4)): integrating the running
+    cost eᵀQe + uᵀRu along the closed loop gives e₀ᵀ S e₀, with S the Riccati solution.
+    Any other feedback (half the rate gain, another sign) costs more."""
+    from cablerobot.core.control import regulator_input
+    from cablerobot.regulator import error_system, lqr_gain
+
+    A, B = error_system()
+    Q = np.diag([4.0, 1.0, 9.0, 1.0, 2.0, 1.0, 1.0, 1.0, 0.5, 1.0, 1.0, 2.0])
+    R = np.diag([1.0, 2.0, 0.5, 1.0, 1.0, 1.0])
+    K, S, _ = lqr_gain(A, B, Q, R, full=True)
+    goal = np.array([0.1, -0.2, 0.3, 0.05, -0.05, 0.1])
+    X, Xd = goal + np.array([0.05, -0.03, 0.02, 0.1, -0.1, 0.05]), np.zeros(6)
+    e0 = np.concatenate([X - goal, Xd])
+
+    def f(X, Xd):
+        u = regulator_input(X, Xd, goal, K)
+        e = np.concatenate([X - goal, Xd])
+        return Xd, u, e @ Q @ e + u @ R @ u
+
+    dt, cost = 2e-3, 0.0
+    for _ in range(int(30.0 / dt)):  # RK4 on (X, Ẋ, cost)
+        k1 = f(X, Xd)
+        k2 = f(X + 0.5 * dt * k1[0], Xd + 0.5 * dt * k1[1])
+        k3 = f(X + 0.5 * dt * k2[0], Xd + 0.5 * dt * k2[1])
+        k4 = f(X + dt * k3[0], Xd + dt * k3[1])
+        X = X + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        Xd = Xd + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        cost += dt / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+    assert cost == pytest.approx(e0 @ S @ e0, rel=1e-6)
+
+
+def test_feedback_linearization_torques_carry_the_drum_motion_of_the_commanded_acceleration():
+    """Eq. (6)'s torques τ = r T + J β̈ + C_v β̇ with the drum motion that Ẍ = v produces,
+    taken here from cable lengths alone: β = −q/r along X(t) = X + Ẋ t + v t²/2, differenced
+    (central, h = 1e-4 s). The commanded acceleration's S_J-dot part matters: a fast pose rate
+    is used."""
+    robot = cr.load_robot("icasbot")
+    model = robot.model(1.0)
+    dist = EXACT
+    X = np.array([0.02, -0.03, 0.35, 0.1, -0.05, 0.08])
+    Xd = np.array([0.8, -0.6, 0.5, 1.5, -1.2, 1.0])
+    v = np.array([0.3, 0.2, -0.4, 0.5, 0.1, -0.3])
+    T, tau, ok, _ = feedback_linearization(X, Xd, v, model, dist)
+    assert ok
+    h = 1e-4
+    beta = lambda t: -robot.cable_lengths(X + Xd * t + 0.5 * v * t * t) / robot.drum_radius  # noqa: E731
+    betad = (beta(h) - beta(-h)) / (2 * h)
+    betadd = (beta(h) - 2 * beta(0.0) + beta(-h)) / (h * h)
+    expected = robot.drum_radius * T + robot.drum_inertia * betadd + robot.viscous_friction * betad
+    np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-6 * np.abs(tau).max())

@@ -221,8 +221,10 @@ def test_the_public_api_is_typed():
     import cablerobot as cr
 
     # names imported for type checkers only (under TYPE_CHECKING)
+    from cablerobot.engine import Engine
+
     ns = {"Scenario": cr.Scenario, "pd": pd, "Axes": Axes, "Figure": Figure,
-          "ArrayLike": ArrayLike}  # fmt: skip
+          "ArrayLike": ArrayLike, "Engine": Engine}  # fmt: skip
 
     def check(fn, where):
         sig = inspect.signature(fn)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from hypothesis import given
 from hypothesis import strategies as st
 
 import cablerobot as cr
@@ -38,3 +39,19 @@ def test_clearances_hand_case():
     c = np.array([0.3, 0.0, 0.3])
     t = np.clip((c - a1) @ (a2 - a1) / np.sum((a2 - a1) ** 2), 0, 1)
     assert cab[0, 2] == pytest.approx(np.linalg.norm(c - (a1 + t * (a2 - a1))) - 0.025)
+
+
+@given(
+    st.tuples(*(st.floats(-1, 1),) * 9).map(lambda v: np.array(v).reshape(3, 3)),
+)
+def test_segment_distance_is_the_nearest_point_of_the_segment(P):
+    """Against a bounded scalar minimisation over the segment's parameter (scipy)."""
+    from scipy.optimize import minimize_scalar
+
+    from cablerobot.core.scene import segment_distance
+
+    X1, X2, Xo = P
+    res = minimize_scalar(lambda t: np.linalg.norm(X1 + t * (X2 - X1) - Xo), bounds=(0.0, 1.0),
+                          method="bounded", options={"xatol": 1e-10})  # fmt: skip
+    ends = min(np.linalg.norm(X1 - Xo), np.linalg.norm(X2 - Xo))
+    assert segment_distance(X1, X2, Xo) == pytest.approx(min(res.fun, ends), abs=1e-7)

@@ -164,9 +164,10 @@ def run_case(args):
     }
 
 
-def run_campaign(cases, law="guarded", n_workers=None):
-    """Run every case (over the cores); returns the list of per-case dicts."""
-    return pmap(run_case, [(c, law) for c in cases], n_workers, chunksize=4)
+def run_campaign(cases, law="guarded", n_workers=None, engine=None):
+    """Run every case on ``engine`` (default: this machine's cores, :mod:`cablerobot.engine`);
+    returns the list of per-case dicts, in case order."""
+    return pmap(run_case, [(c, law) for c in cases], n_workers, chunksize=4, engine=engine)
 
 
 def summarize_campaign(results):

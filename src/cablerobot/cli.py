@@ -33,16 +33,37 @@ def _cmd_scenarios(args):
 
 
 _OPEN_FOLDERS = []
+_OPEN_ENGINES = []
 
 
-def _out_dir(arg, default):
+def _engine(args):
+    """The engine ``--engine``/``--scheduler``/``--workers`` name (closed by :func:`main`)."""
+    from .engine import get_engine
+
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers: needs at least one worker, got {args.workers}")
+    eng = get_engine(args.engine, args.scheduler, args.workers)
+    _OPEN_ENGINES.append(eng)
+    return eng
+
+
+def _add_engine_options(s):
+    s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    s.add_argument("--engine", choices=["local", "dask"], default="local",
+                   help="where the runs execute: this machine's processes (local, default) or "
+                   "a Dask LocalCluster started for the command (dask; extra 'dask')")  # fmt: skip
+    s.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")  # fmt: skip
+
+
+def _out_dir(arg, default, keep=()):
     """The output folder, created, checked and locked before any computing starts.
 
     Closed (its manifest written, its lock released) by :func:`main` when the command ends.
     """
     from .output import OutputFolder
 
-    out = OutputFolder(arg or default)
+    out = OutputFolder(arg or default, keep=keep)
     _OPEN_FOLDERS.append(out)
     return out
 
@@ -134,7 +155,8 @@ def _cmd_workspace(args):
         raise ConfigError(f"--grid: needs at least one point per axis, got {args.grid}")
     axes = [np.linspace(a, b, k) for a, b, k in zip(lo, hi, (nx, ny, nz), strict=True)]
     poses = grid_poses(robot, *axes, orientation=args.orientation)
-    wmap = wrench_feasible_workspace(robot, poses, payload=args.payload, n_workers=args.workers)
+    eng = _engine(args)
+    wmap = wrench_feasible_workspace(robot, poses, payload=args.payload, engine=eng)
     rows = wmap.rows()
     write_text(out / "workspace.csv", _csv_text(list(rows[0]), [list(r.values()) for r in rows]))
     plots.plot_workspace(wmap, robot, out / "workspace.png")
@@ -147,7 +169,7 @@ def _cmd_workspace(args):
         sc = load_scenario(args.dlcc_map)
         starts = wmap.poses[wmap.feasible]
         res = dlcc_map(sc, starts, args.move, resolution=args.resolution,
-                       max_payload=args.max_payload, n_workers=args.workers)  # fmt: skip
+                       max_payload=args.max_payload, engine=eng)  # fmt: skip
         header = ["x", "y", "z", "psi", "theta", "phi", "dlcc", "binding"]
         table = [[*map(float, X), r["dlcc"], r["binding"]]
                  for X, r in zip(starts, res, strict=True)]  # fmt: skip
@@ -265,10 +287,11 @@ def _cmd_dlcc(args):
     sc = load_scenario(args.scenario)
     out = _out_dir(args.out, Path("runs") / f"{sc.name}-dlcc")
     report = {"scenario": sc.name, "controller": _gains(sc.regulator)}
+    eng = _engine(args)
     if args.optimize:
         g = optimize_gains(sc, progress=print_progress, resolution=args.search_resolution,
                            max_payload=args.max_payload, step=args.step,
-                           accuracy=args.accuracy)  # fmt: skip
+                           accuracy=args.accuracy, engine=eng)  # fmt: skip
         print(g.describe())
         ties = [r for r in g.table if r["dlcc"] >= g.best_dlcc - args.search_resolution]
         if len(ties) > 1:
@@ -290,6 +313,7 @@ def _cmd_dlcc(args):
         step=args.step,
         accuracy=args.accuracy,
         progress=print_progress,
+        engine=eng,
     )
     print(res.describe())
     bound = static_goal_bound(sc)
@@ -369,10 +393,8 @@ def _cmd_campaign(args):
     _out_file(args.out)
     if args.runs < 1:
         raise ConfigError(f"--runs: needs at least one case, got {args.runs}")
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"--workers: needs at least one worker, got {args.workers}")
     cases = draw_cases(args.runs, seed=args.seed)
-    rows = run_campaign(cases, law=args.law, n_workers=args.workers)
+    rows = run_campaign(cases, law=args.law, engine=_engine(args))
     s = summarize_campaign(rows)
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
@@ -389,6 +411,26 @@ def _cmd_campaign(args):
 
         s.update(seed=args.seed, law=args.law, cases=[asdict(c) for c in cases], per_case=rows)
         write_json(s, args.out)
+    return 0
+
+
+def _cmd_sweep(args):
+    from . import sweep as sw
+    from .sweep_spec import load_spec
+
+    spec = load_spec(args.spec)
+    keep = (sw.CHECKPOINT, sw.SPEC_RECORD) if args.resume else ()
+    out = _out_dir(args.out, Path("runs") / f"sweep-{Path(args.spec).stem}", keep=keep)
+    eng = _engine(args)
+    print(f"sweep         {len(spec.runs)} runs of {spec.base} on {eng!r}", flush=True)
+    rows = sw.run_sweep(spec, out, engine=eng, resume=args.resume,
+                        progress=not args.no_progress)  # fmt: skip
+    if not args.no_figures:
+        sw.plot_sweep(spec, rows, out)
+    failed = sum(bool(r["error"]) for r in rows)
+    print(f"runs          {len(rows)} ({failed} could not run)")
+    print(f"wrote         {out}/sweep.csv" + (", sweep.parquet" if (out / "sweep.parquet").exists()
+                                              else "") + " and figures")  # fmt: skip
     return 0
 
 
@@ -489,7 +531,7 @@ def build_parser():
     )
     s.add_argument("--resolution", type=float, default=0.05, help="DLCC map resolution, kg")
     s.add_argument("--max-payload", type=float, default=8.0, help="DLCC map search ceiling, kg")
-    s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    _add_engine_options(s)
     s.add_argument("--out", help="output folder (default runs/ROBOT-workspace)")
     s.set_defaults(func=_cmd_workspace)
 
@@ -536,6 +578,7 @@ def build_parser():
     )
     s.add_argument("--out", help="output folder (default runs/NAME-dlcc)")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    _add_engine_options(s)
     s.set_defaults(func=_cmd_dlcc)
 
     s = sub.add_parser(
@@ -559,10 +602,27 @@ def build_parser():
     s.add_argument("--runs", type=int, default=200, help="number of cases (default 200)")
     s.add_argument("--seed", type=int, default=20261213, help="random seed")
     s.add_argument("--law", choices=["guarded", "paper"], default="guarded")
-    s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    _add_engine_options(s)
     s.add_argument("--out", help="write the summary, the seed, the law, every case and every "
                    "case's outcome as JSON to this file")  # fmt: skip
     s.set_defaults(func=_cmd_campaign)
+
+    s = sub.add_parser(
+        "sweep",
+        help="a parameter study from a spec file: a tidy table (CSV, Parquet) and figures",
+        description="Vary fields of a base scenario (a grid, random draws, or both) as the "
+        "spec file says and keep the metrics it names: sweep.csv, sweep.parquet (with pyarrow) "
+        "and one figure per metric in --out. Each finished run is checkpointed; --resume "
+        "continues an interrupted sweep. See docs/sweep-file.md.",
+    )
+    s.add_argument("spec", help="the sweep spec (TOML)")
+    s.add_argument("--out", help="output folder (default runs/sweep-SPEC)")
+    s.add_argument("--resume", action="store_true",
+                   help="continue the interrupted sweep whose checkpoint is in --out")  # fmt: skip
+    s.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    _add_engine_options(s)
+    s.set_defaults(func=_cmd_sweep)
 
     s = sub.add_parser(
         "validate",
@@ -615,6 +675,8 @@ def main(argv=None, _retry=False):
         if is_cache_error(exc) and not _retry:
             while _OPEN_FOLDERS:
                 _OPEN_FOLDERS.pop().close()
+            while _OPEN_ENGINES:
+                _OPEN_ENGINES.pop().close()
             clear_after(exc)
             return main(argv, _retry=True)
         traceback.print_exc()
@@ -624,6 +686,8 @@ def main(argv=None, _retry=False):
     finally:
         while _OPEN_FOLDERS:
             _OPEN_FOLDERS.pop().close()
+        while _OPEN_ENGINES:
+            _OPEN_ENGINES.pop().close()
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ from .simulation import simulate
 from .verdict import R_E, Violation, check_constraints
 
 if TYPE_CHECKING:
+    from .engine import Engine
     from .scenario import Scenario
 
 
@@ -122,6 +123,7 @@ def dlcc(
     progress: Callable[[str], None] | None = None,
     torque: str = "eq2",
     model_knows: bool = True,
+    engine: Engine | None = None,
 ) -> DLCCResult:
     """DLCC of a scenario by the paper's incremental search, refined by bisection.
 
@@ -148,6 +150,9 @@ def dlcc(
     model_knows : bool
         True (default): the controller's model carries the payload being tested; False: it
         keeps the scenario's ``model_payload`` whatever the plant carries.
+    engine : Engine, optional
+        Where the grid's runs execute (:mod:`cablerobot.engine`; default this machine's
+        ``n_workers`` processes).
 
     Returns
     -------
@@ -169,7 +174,7 @@ def dlcc(
     if grid.size < 2:
         raise ConfigError(f"payload range [0, {max_payload}] kg holds no grid step of {step} kg")
     scan = pmap(_evaluate_args, [(scenario, float(p), accuracy, torque, model_knows) for p in grid],
-                n_workers)  # fmt: skip
+                n_workers, engine=engine)  # fmt: skip
     runs = len(scan)
     say(f"grid: {runs} runs over 0–{max_payload} kg")
     if not scan[0].feasible:
@@ -279,6 +284,7 @@ def optimize_gains(
     n_workers: int | None = None,
     progress: Callable[[str], None] | None = None,
     accuracy: float = R_E,
+    engine: Engine | None = None,
     **reading,
 ) -> GainSearch:
     """Grid search of LQR weights (per axis group, ``R = I``) that maximises the DLCC.
@@ -286,7 +292,9 @@ def optimize_gains(
     The groups are the vertical position weight ``q_pos(z)``, the position weight of the other
     five DOF ``q_pos(other)`` and one velocity weight ``q_vel``; ``R = I`` since only the ratios
     ``Q/R`` shape the gains. Each candidate's DLCC is computed by :func:`dlcc` at
-    ``resolution`` under the same ``reading`` (:func:`dlcc`'s ``torque``, ``model_knows``).
+    ``resolution`` under the same ``reading`` (:func:`dlcc`'s ``torque``, ``model_knows``),
+    its runs on ``engine`` (:mod:`cablerobot.engine`; default this machine's ``n_workers``
+    processes).
 
     Returns
     -------
@@ -308,6 +316,7 @@ def optimize_gains(
                     step,
                     accuracy=accuracy,
                     n_workers=n_workers,
+                    engine=engine,
                     **reading,
                 )
                 b = res.binding.constraint if res.binding else "none in range"

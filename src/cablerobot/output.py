@@ -124,12 +124,15 @@ class OutputFolder:
         The folder.
     option : str
         The option that named it, for error messages.
+    keep : sequence of str
+        Names the previous run wrote that this one continues (a resumed sweep's checkpoint):
+        not removed.
     """
 
     MANIFEST = ".cablerobot-files"
     LOCK = ".cablerobot-lock"
 
-    def __init__(self, path, option="--out"):
+    def __init__(self, path, option="--out", keep=()):
         from .errors import ConfigError
 
         self.path = Path(path)
@@ -149,7 +152,8 @@ class OutputFolder:
                     "wait for it or choose another folder"
                 ) from None
         for name in self._manifest():
-            (self.path / name).unlink(missing_ok=True)
+            if name not in keep:
+                (self.path / name).unlink(missing_ok=True)
         self._before = self._snapshot()
 
     def _manifest(self):

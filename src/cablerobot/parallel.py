@@ -1,27 +1,16 @@
-"""Spread independent runs over the machine's cores (processes; numba's cache is shared)."""
+"""Spread independent runs over an engine (:mod:`cablerobot.engine`; processes by default)."""
 
-import os
-from concurrent.futures import ProcessPoolExecutor
+from .engine import LocalEngine, workers
 
-
-def workers(requested=None):
-    """Number of worker processes: ``requested``, else the usable cores."""
-    if requested is not None:
-        return max(1, int(requested))
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
+__all__ = ["pmap", "workers"]
 
 
-def pmap(func, items, n_workers=None, chunksize=1):
-    """``list(map(func, items))`` over worker processes (in order); serial for one worker.
+def pmap(func, items, n_workers=None, chunksize=1, engine=None):
+    """``list(map(func, items))`` on ``engine`` (default: this machine's processes), in order.
 
     ``func`` and the items must be picklable (module-level functions and plain data).
     """
-    items = list(items)
-    n = min(workers(n_workers), len(items))
-    if n <= 1:
-        return [func(x) for x in items]
-    with ProcessPoolExecutor(max_workers=n) as pool:
-        return list(pool.map(func, items, chunksize=chunksize))
+    if engine is not None:
+        return engine.map(func, items, chunksize)
+    with LocalEngine(n_workers) as own:
+        return own.map(func, items, chunksize)

@@ -86,13 +86,14 @@ def _margin_job(args):
     return tension_margin(robot, X, payload)
 
 
-def wrench_feasible_workspace(robot, poses, payload=0.0, n_workers=None):
+def wrench_feasible_workspace(robot, poses, payload=0.0, n_workers=None, engine=None):
     """Static feasibility and tension margin at each of ``poses`` (k, 6).
 
-    Margins are computed over the machine's cores (:func:`cablerobot.parallel.pmap`).
+    Margins are computed on ``engine`` (default this machine's cores, :mod:`cablerobot.engine`).
     """
     poses = np.atleast_2d(np.asarray(poses, float))
-    margins = np.array(pmap(_margin_job, [(robot, X, payload) for X in poses], n_workers, 8))
+    jobs = [(robot, X, payload) for X in poses]
+    margins = np.array(pmap(_margin_job, jobs, n_workers, 8, engine=engine))
     # a pose is feasible when some tensions within the limits hold it (margin ≥ 0)
     return WorkspaceMap(poses, margins >= 0.0, margins, float(payload))
 
@@ -108,7 +109,8 @@ def _dlcc_job(args):
     return {"dlcc": float(res.dlcc), "binding": res.binding.describe() if res.binding else ""}
 
 
-def dlcc_map(scenario, starts, move, resolution=0.05, max_payload=None, n_workers=None):
+def dlcc_map(scenario, starts, move, resolution=0.05, max_payload=None, n_workers=None,
+             engine=None):  # fmt: skip
     """DLCC of a short move from each start pose: ``start → start + move`` in the scenario's time.
 
     Parameters
@@ -120,6 +122,8 @@ def dlcc_map(scenario, starts, move, resolution=0.05, max_payload=None, n_worker
         Pose change of the move [m, rad].
     resolution : float
         DLCC resolution [kg].
+    engine : Engine, optional
+        Where the per-start searches run (default this machine's cores).
 
     Returns
     -------
@@ -137,7 +141,7 @@ def dlcc_map(scenario, starts, move, resolution=0.05, max_payload=None, n_worker
             continue
         jobs.append((sc, resolution, max_payload))
     todo = [j for j in jobs if not isinstance(j, Exception)]
-    done = iter(pmap(_dlcc_job, todo, n_workers, 1))
+    done = iter(pmap(_dlcc_job, todo, n_workers, 1, engine=engine))
     return [
         {"dlcc": float("nan"), "binding": f"{type(j).__name__}: {j}"}
         if isinstance(j, Exception)
