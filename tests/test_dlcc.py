@@ -25,6 +25,10 @@ def test_dlcc_matches_the_static_torque_bound_on_a_quasi_static_motion():
     assert static_goal_bound(sc) == pytest.approx(hand, rel=1e-12)
     res = dlcc(sc, resolution=0.01, max_payload=hand + 1.0, step=0.5)
     assert abs(res.dlcc - hand) <= 0.01
+    # the answer is the feasible end of the final bracket: never above the bound, and a
+    # payload the robot carries
+    assert res.dlcc <= hand
+    assert evaluate(sc, res.dlcc).feasible
     assert res.binding.constraint == "torque"
     assert res.binding.time > 5.0  # at the goal, not during the motion
 

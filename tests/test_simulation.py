@@ -122,3 +122,51 @@ def test_the_verdict_names_every_violated_limit():
     share = torque_share(cr.load_robot("icasbot"), r.torques[k : k + 1], r.omega[k : k + 1])
     assert share[0, v["index"] - 1] == pytest.approx(v["value"]) and v["value"] > 1.0
     assert np.all(torque_share(cr.load_robot("icasbot"), r.torques[:k], r.omega[:k]) <= 1.0)
+
+
+def test_the_stop_rules_hand_checked():
+    """The integrator's stop rules on hand-made samples: any negative tension is slack, a
+    cable's clearance counts as much as the end-effector's, and the pitch stop is two-sided."""
+    from cablerobot.core import integrator as it
+
+    loop = it.Loop(10, 1e-3, 1, it.PLANT_TENSION, True, True)
+    ok_T = np.full(6, 5.0)
+    ce, cc = np.array([0.1]), np.full((1, 6), 0.1)
+    assert it.sample_stop(loop, 1, ce, cc, ok_T) == it.STATUS_OK
+    assert it.sample_stop(loop, 1, ce, cc, np.array([5, 5, 5, 5, 5, -1e-3])) == it.STATUS_SLACK_STOP
+    cc_hit = cc.copy()
+    cc_hit[0, 3] = -1e-4
+    assert it.sample_stop(loop, 1, ce, cc_hit, ok_T) == it.STATUS_COLLISION
+    assert it.sample_stop(loop, 1, np.array([-1e-4]), cc, ok_T) == it.STATUS_COLLISION
+    off = it.Loop(10, 1e-3, 1, it.PLANT_TENSION, False, False)
+    assert it.sample_stop(off, 1, ce, cc_hit, -ok_T) == it.STATUS_OK
+    edge = np.pi / 2 - 1e-4
+    assert it.step_stop(True, True, 0.3, 0.29) == it.STATUS_OK
+    assert it.step_stop(True, True, edge, edge - 1e-3) == it.STATUS_PITCH_SINGULAR
+    assert it.step_stop(True, True, -edge, -edge + 1e-3) == it.STATUS_PITCH_SINGULAR
+    assert it.step_stop(True, True, 0.9, 0.2) == it.STATUS_DIVERGED
+
+
+def test_a_slightly_negative_tension_is_slack_in_the_summary():
+    """A plant tension of −0.1 N (not only below −1 N) is reported slack, with its cable."""
+    from cablerobot.simulation import _first_negative
+
+    t = np.array([0.0, 0.1, 0.2])
+    T = np.array([[5.0] * 6, [5, 5, -0.1, 5, 5, 5], [5.0] * 6])
+    out = _first_negative(t, T)
+    assert out == {"samples": 1, "first_time": 0.1, "cables": [3]}
+
+
+def test_the_summary_names_the_cable_and_time_of_the_least_tension():
+    """Hand-made tensions (everything else from a short real run): the least, 0.7 N, is
+    cable 4's at the second sample."""
+    from cablerobot.core.integrator import STATUS_OK
+    from cablerobot.simulation import summarize
+
+    sc = cr.load_scenario("sec31-qz50").with_changes(duration=0.002)
+    r = cr.simulate(sc, warn=False)
+    T = np.full_like(r.tensions, 9.0)
+    T[1, 3] = 0.7
+    T[2, 0] = 0.8
+    s = summarize(sc, r.t, r.X, r.Xd, r.Xdd, T, r.tensions_cmd, r.torques, r.omega, STATUS_OK)
+    assert (s["min_tension"], s["min_tension_cable"], s["min_tension_time"]) == (0.7, 4, r.t[1])

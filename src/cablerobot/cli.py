@@ -4,7 +4,6 @@
 and writes ``results.csv``, ``summary.json`` and figures.
 """
 
-import argparse
 import os
 import sys
 import traceback
@@ -13,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
 from .compiled_cache import clear_after, clear_cache, is_cache_error
 from .errors import CableRobotError, ConfigError, SlackCableWarning
 from .output import write_json, write_text
@@ -45,15 +43,6 @@ def _engine(args):
     eng = get_engine(args.engine, args.scheduler, args.workers)
     _OPEN_ENGINES.append(eng)
     return eng
-
-
-def _add_engine_options(s):
-    s.add_argument("--workers", type=int, help="worker processes (default: all cores)")
-    s.add_argument("--engine", choices=["local", "dask"], default="local",
-                   help="where the runs execute: this machine's processes (local, default) or "
-                   "a Dask LocalCluster started for the command (dask; extra 'dask')")  # fmt: skip
-    s.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")  # fmt: skip
 
 
 def _out_dir(arg, default, keep=()):
@@ -471,172 +460,24 @@ def _cmd_validate(args):
 
 
 def build_parser():
-    """The argument parser (exposed for tests and documentation)."""
-    p = argparse.ArgumentParser(
-        prog="cablerobot",
-        description="Cable-suspended parallel robots: model, optimal regulation, avoidance, DLCC.",
-    )
-    p.add_argument("--version", action="version", version=f"cablerobot {__version__}")
-    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    """The argument parser, each command bound to its function here."""
+    from .cli_parser import build_parser as _build
 
-    s = sub.add_parser("scenarios", help="list the bundled scenarios")
-    s.set_defaults(func=_cmd_scenarios)
-
-    s = sub.add_parser("robots", help="list the bundled robots")
-    s.set_defaults(func=_cmd_robots)
-
-    s = sub.add_parser("clear-cache", help="delete numba's cache of the compiled core")
-    s.set_defaults(func=_cmd_clear_cache)
-
-    s = sub.add_parser("new", help="write a commented template robot or scenario file")
-    s.add_argument("kind", choices=["robot", "scenario"])
-    s.add_argument("file", help="the file to write")
-    s.add_argument("--force", action="store_true", help="overwrite an existing file")
-    s.set_defaults(func=_cmd_new)
-
-    s = sub.add_parser(
-        "workspace",
-        help="wrench-feasible workspace of a robot on a grid (and a DLCC map)",
-        description="Poses of a grid where the static wrench (gravity + payload) is feasible "
-        "within the tension limits, with each pose's tension margin (how far every cable can "
-        "stay from its limits, N); workspace.csv, workspace.png (slices), workspace_3d.png. "
-        "With --dlcc-map SCENARIO: the DLCC of a short move (--move) from every feasible pose "
-        "with that scenario's controller (dlcc_map.csv, dlcc_map.png).",
+    return _build(
+        {
+            "scenarios": _cmd_scenarios,
+            "robots": _cmd_robots,
+            "clear-cache": _cmd_clear_cache,
+            "new": _cmd_new,
+            "workspace": _cmd_workspace,
+            "simulate": _cmd_simulate,
+            "dlcc": _cmd_dlcc,
+            "reproduce": _cmd_reproduce,
+            "campaign": _cmd_campaign,
+            "sweep": _cmd_sweep,
+            "validate": _cmd_validate,
+        }
     )
-    s.add_argument("robot", help="bundled robot name, robot TOML, or CASPR model")
-    s.add_argument("--grid", type=int, nargs=3, default=[9, 9, 4], metavar=("NX", "NY", "NZ"))
-    s.add_argument(
-        "--box",
-        type=float,
-        nargs=6,
-        metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
-        help="grid box [m] (default: inside the anchors' bounding box)",
-    )
-    s.add_argument(
-        "--orientation",
-        type=float,
-        nargs=3,
-        default=[0.0, 0.0, 0.0],
-        metavar=("PSI", "THETA", "PHI"),
-        help="orientation of every pose [rad]",
-    )
-    s.add_argument("--payload", type=float, default=0.0, help="carried payload [kg]")
-    s.add_argument("--dlcc-map", metavar="SCENARIO", help="also map the DLCC of a short move")
-    s.add_argument(
-        "--move",
-        type=float,
-        nargs=6,
-        default=[0.05, 0, 0, 0, 0, 0],
-        help="pose change of the DLCC map's move [m, rad]",
-    )
-    s.add_argument("--resolution", type=float, default=0.05, help="DLCC map resolution, kg")
-    s.add_argument("--max-payload", type=float, default=8.0, help="DLCC map search ceiling, kg")
-    _add_engine_options(s)
-    s.add_argument("--out", help="output folder (default runs/ROBOT-workspace)")
-    s.set_defaults(func=_cmd_workspace)
-
-    s = sub.add_parser(
-        "simulate",
-        help="simulate a scenario and write results.csv, summary.json and figures",
-        description="Simulate a scenario (a bundled name or a TOML path) and write "
-        "results.csv, summary.json and figures into --out.",
-    )
-    s.add_argument("scenario", help="bundled scenario name (see `cablerobot scenarios`) or path")
-    s.add_argument("--out", help="output folder (default runs/NAME)")
-    s.add_argument("--payload", type=float, help="override the carried payload [kg]")
-    s.add_argument("--plant", choices=["tension", "motor"], help="override the plant model")
-    s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    s.add_argument(
-        "--no-avoidance",
-        action="store_true",
-        help="run the plain regulator past the obstacles (they are still monitored)",
-    )
-    s.set_defaults(func=_cmd_simulate)
-
-    s = sub.add_parser(
-        "dlcc",
-        help="Dynamic Load Carrying Capacity of a scenario (paper Section 4)",
-        description="Largest payload that keeps the torque envelope, the final accuracy R_e, "
-        "positive tensions and (with obstacles) positive clearance along the motion: a "
-        "coarse scan over the cores, then bisection.",
-    )
-    s.add_argument("scenario", help="bundled scenario name or path")
-    s.add_argument("--resolution", type=float, default=0.01, help="kg (default 0.01)")
-    s.add_argument("--max-payload", type=float, default=8.0, help="kg (default 8)")
-    s.add_argument("--step", type=float, default=0.5, help="coarse scan step, kg (default 0.5)")
-    s.add_argument("--accuracy", type=float, default=0.01, help="R_e, m (default 0.01)")
-    s.add_argument(
-        "--search-resolution",
-        type=float,
-        default=0.05,
-        help="with --optimize: DLCC resolution of each candidate, kg (default 0.05)",
-    )
-    s.add_argument(
-        "--optimize",
-        action="store_true",
-        help="first search the LQR weights that maximise the DLCC",
-    )
-    s.add_argument("--out", help="output folder (default runs/NAME-dlcc)")
-    s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    _add_engine_options(s)
-    s.set_defaults(func=_cmd_dlcc)
-
-    s = sub.add_parser(
-        "reproduce",
-        help="rerun every implemented case of the paper and write a report",
-        description="Rerun the paper's cases (Sections 3.1, 3.2, 3.3, 4.1, 4.2, and Section 5 "
-        "as experiment-like runs of the digital two-rate loop) and write report.md, a "
-        "self-contained report.html, reproduce.json, the figures (named after the paper's) and "
-        "GIF animations.",
-    )
-    s.add_argument("--out", help="output folder (default runs/reproduce)")
-    s.add_argument("--only", help="comma-separated cases: sec31,sec32,sec33,sec41,sec42,sec5")
-    s.set_defaults(func=_cmd_reproduce)
-
-    s = sub.add_parser(
-        "campaign",
-        help="randomised obstacle-avoidance campaign on ICaSbot (success rate)",
-        description="Random start/goal poses with one static or crossing obstacle on or near "
-        "the straight segment; success = no collision and final error below 1 cm.",
-    )
-    s.add_argument("--runs", type=int, default=200, help="number of cases (default 200)")
-    s.add_argument("--seed", type=int, default=20261213, help="random seed")
-    s.add_argument("--law", choices=["guarded", "paper"], default="guarded")
-    _add_engine_options(s)
-    s.add_argument("--out", help="write the summary, the seed, the law, every case and every "
-                   "case's outcome as JSON to this file")  # fmt: skip
-    s.set_defaults(func=_cmd_campaign)
-
-    s = sub.add_parser(
-        "sweep",
-        help="a parameter study from a spec file: a tidy table (CSV, Parquet) and figures",
-        description="Vary fields of a base scenario (a grid, random draws, or both) as the "
-        "spec file says and keep the metrics it names: sweep.csv, sweep.parquet (with pyarrow) "
-        "and one figure per metric in --out. Each finished run is checkpointed; --resume "
-        "continues an interrupted sweep. See docs/sweep-file.md.",
-    )
-    s.add_argument("spec", help="the sweep spec (TOML)")
-    s.add_argument("--out", help="output folder (default runs/sweep-SPEC)")
-    s.add_argument("--resume", action="store_true",
-                   help="continue the interrupted sweep whose checkpoint is in --out")  # fmt: skip
-    s.add_argument("--no-progress", action="store_true", help="no progress bar")
-    s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    _add_engine_options(s)
-    s.set_defaults(func=_cmd_sweep)
-
-    s = sub.add_parser(
-        "validate",
-        help="check kinematics, dynamics and a closed-loop run against MuJoCo",
-        description="Cable lengths and Eq. (1) accelerations at random states, and the "
-        "scenario's regulator (no avoidance) run on a MuJoCo plant beside cablerobot's own run. "
-        "Needs the optional 'mujoco' package (pip install 'cablerobot[validation]').",
-    )
-    s.add_argument("scenario", nargs="?", default="sec31-qz50", help="scenario name or file")
-    s.add_argument("--states", type=int, default=50, help="random states to compare (default 50)")
-    s.add_argument("--seed", type=int, default=0, help="random seed of the states")
-    s.add_argument("--out", help="write the numbers as JSON to this file")
-    s.set_defaults(func=_cmd_validate)
-    return p
 
 
 def _compile_notice():
