@@ -170,3 +170,17 @@ def test_the_summary_names_the_cable_and_time_of_the_least_tension():
     T[2, 0] = 0.8
     s = summarize(sc, r.t, r.X, r.Xd, r.Xdd, T, r.tensions_cmd, r.torques, r.omega, STATUS_OK)
     assert (s["min_tension"], s["min_tension_cable"], s["min_tension_time"]) == (0.7, 4, r.t[1])
+
+
+def test_the_logged_torque_carries_the_drum_motion_of_the_run():
+    """Eq. (2) along a logged run: τ = r T + J β̈ + C_v β̇ with β̈ differenced from the logged
+    drum speeds (central differences). Within 1 % of the drum-inertia term's peak: leaving
+    that term out would miss by all of it."""
+    sc = cr.load_scenario("sec31-qz50").with_changes(duration=1.0)
+    r = cr.simulate(sc, warn=False)
+    robot, dt = sc.robot, sc.dt
+    betadd = (r.omega[2:] - r.omega[:-2]) / (2 * dt)
+    inertia_term = robot.drum_inertia * betadd
+    expected = (robot.drum_radius * r.tensions[1:-1] + inertia_term
+                + robot.viscous_friction * r.omega[1:-1])  # fmt: skip
+    assert np.abs(r.torques[1:-1] - expected).max() <= 0.01 * np.abs(inertia_term).max()

@@ -137,15 +137,20 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
     return cases
 
 
-def run_case(args):
-    """Run one case ``(case, law)``; returns a plain dict."""
-    case, law = args
-    sc = base_scenario(law=law).with_changes(
+def case_scenario(case, law="guarded"):
+    """The scenario of one standard case (what :func:`run_case` simulates)."""
+    return base_scenario(law=law).with_changes(
         start=[*case.start, 0, 0, 0],
         goal=[*case.goal, 0, 0, 0],
         obstacles=(Obstacle.moving(case.center, case.velocity, case.radius),),
+        name=f"campaign-case{case.index}",
     )
-    r = simulate(sc, warn=False)
+
+
+def run_case(args):
+    """Run one case ``(case, law)``; returns a plain dict."""
+    case, law = args
+    r = simulate(case_scenario(case, law), warn=False)
     o = r.summary["obstacles"]
     err = r.summary["final_position_error_norm"]
     return {

@@ -377,28 +377,48 @@ def _cmd_reproduce(args):
 
 
 def _cmd_campaign(args):
-    from .campaign import draw_cases, run_campaign, summarize_campaign
+    from . import campaign, campaign_hard
+    from .scenario_writer import scenario_toml
 
     _out_file(args.out)
     if args.runs < 1:
         raise ConfigError(f"--runs: needs at least one case, got {args.runs}")
-    cases = draw_cases(args.runs, seed=args.seed)
-    rows = run_campaign(cases, law=args.law, engine=_engine(args))
-    s = summarize_campaign(rows)
+    kind = campaign_hard if args.kind == "hard" else campaign
+    seed = args.seed if args.seed is not None else (20261214 if args.kind == "hard" else 20261213)
+    failures_dir = _out_dir(args.save_failures, ".") if args.save_failures else None
+    cases = kind.draw_cases(args.runs, seed=seed)
+    rows = kind.run_campaign(cases, law=args.law, engine=_engine(args))
+    s = campaign.summarize_campaign(rows)
+    bound = "the obstacle-free run's + 1 cm" if args.kind == "hard" else "1 cm"
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
-        f"{s['collisions']} collisions, {s['final_error_over_1cm']} final errors ≥ 1 cm, "
-        f"{s['slack_runs']} runs with a slack cable; run status: "
+        f"{s['collisions']} collisions, {s['runs'] - s['successes'] - s['collisions']} final "
+        f"errors above {bound}, {s['slack_runs']} runs with a slack cable; run status: "
         + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items()))
     )
     for f in s["failures"]:
-        kind = "moving" if f["moving"] else "static"
+        what = "moving" if f["moving"] else "static"
         why = f["first_collision"] or f"final error {f['final_error']:.3f} m"
-        print(f"  case {f['index']:4d} ({kind}): {why}")
+        print(f"  case {f['index']:4d} ({what}): {why}")
+        if failures_dir is not None:
+            row = rows[f["index"]]
+            sc = kind.case_scenario(cases[f["index"]], args.law)
+            text = scenario_toml(
+                sc,
+                "icasbot",
+                description=(
+                    f"{args.kind} campaign, seed {seed}, case {f['index']}, law {args.law}: "
+                    f"{why}; collided {row['collided']}, final error {row['final_error']!r} m"
+                ),
+            )
+            write_text(failures_dir / f"{args.kind}-seed{seed}-case{f['index']}.toml", text)
+    if failures_dir is not None:
+        print(f"wrote         {len(s['failures'])} failure scenarios into {failures_dir}/")
     if args.out:
         from dataclasses import asdict
 
-        s.update(seed=args.seed, law=args.law, cases=[asdict(c) for c in cases], per_case=rows)
+        s.update(kind=args.kind, seed=seed, law=args.law, cases=[asdict(c) for c in cases],
+                 per_case=rows)  # fmt: skip
         write_json(s, args.out)
     return 0
 

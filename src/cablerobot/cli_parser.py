@@ -143,11 +143,18 @@ def build_parser(commands):
     s = sub.add_parser(
         "campaign",
         help="randomised obstacle-avoidance campaign on ICaSbot (success rate)",
-        description="Random start/goal poses with one static or crossing obstacle on or near "
-        "the straight segment; success = no collision and final error below 1 cm.",
+        description="standard: random start/goal poses with one static or crossing obstacle "
+        "on or near the straight segment; success = no collision and final error below 1 cm. "
+        "hard: two or three obstacles (on the path, beside a cable's sweep, one wandering "
+        "through timed waypoints), Table III gains, 0.1 kg of unknown load; success = no "
+        "collision and a final error at most 1 cm above the obstacle-free run's.",
     )
+    s.add_argument("--kind", choices=["standard", "hard"], default="standard",
+                   help="which campaign (default standard)")  # fmt: skip
     s.add_argument("--runs", type=int, default=200, help="number of cases (default 200)")
-    s.add_argument("--seed", type=int, default=20261213, help="random seed")
+    s.add_argument("--seed", type=int, help="random seed (default 20261213, hard 20261214)")
+    s.add_argument("--save-failures", metavar="DIR",
+                   help="write each failed case as a scenario file that reproduces it")  # fmt: skip
     s.add_argument("--law", choices=["guarded", "paper"], default="guarded")
     _add_engine_options(s)
     s.add_argument("--out", help="write the summary, the seed, the law, every case and every "

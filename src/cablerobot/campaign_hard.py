@@ -1,0 +1,229 @@
+"""The harder avoidance campaign: two or three obstacles, a turning one, cables in the way,
+and a payload the controller does not know exactly.
+
+Each case draws a start and a goal in ICaSbot's workspace and
+
+1. an obstacle on or near the straight path (up to 4 cm off it), static or crossing the path
+   at up to 0.35 m/s when the unobstructed run would pass;
+2. a static obstacle beside the sweep of a cable: next to a random cable, part-way along it,
+   at a random moment of the unobstructed run, 1–5 cm clear of it then;
+3. in half the cases, one wandering through three timed waypoints (turning at each, at up to
+   0.35 m/s) near the path, resting after the last;
+
+radii 1.5–3.5 cm. The controller has Section 3.3's weights (Table III, its RR, α and Q_o); the
+plant carries 0.1 kg more than the model assumes. A case is a task only where both ends keep
+at least 4 cm from every obstacle (end-effector sphere and cables, at the start and at the end
+of the run). It succeeds with no collision of the end-effector sphere or any cable and a final
+position error at most 1 cm above the same run's without obstacles (the load error leaves one).
+"""
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from .core.rotation import rotation_matrix
+from .core.scene import clearances
+from .errors import CableRobotError
+from .obstacles import AvoidanceSettings, Obstacle, pack_obstacles
+from .parallel import pmap
+from .regulator import LQRSettings
+from .robot_file import load_robot
+from .scenario import Scenario
+from .simulation import simulate
+
+BOX_XY = 0.15
+BOX_Z = (0.22, 0.6)
+RADII = (0.015, 0.035)
+MAX_SPEED = 0.35
+#: what both ends keep from every obstacle for a case to count [m]
+END_CLEARANCE = 0.04
+#: payload the plant carries beyond the model's [kg]
+LOAD_ERROR = 0.1
+
+
+@dataclass(frozen=True)
+class HardCase:
+    """One random case (plain data, picklable); obstacles as ``(radius, times, points,
+    velocity, role)`` with ``role`` one of ``path``, ``cable``, ``wander``."""
+
+    index: int
+    start: tuple
+    goal: tuple
+    obstacles: tuple
+
+
+@cache
+def _icasbot():
+    return load_robot("icasbot")
+
+
+def base_scenario(law="guarded", duration=12.0):
+    """Table III's controller and avoidance weights, RR and α; model 1 kg, plant 1.1 kg."""
+    return Scenario(
+        robot=_icasbot(),
+        start=[0.05, 0.0, 0.45, 0, 0, 0],
+        goal=[0.0, 0.0, 0.3, 0, 0, 0],
+        duration=duration,
+        regulator=LQRSettings(
+            q_pos=[1, 1, 200, 1, 1, 1], q_vel=[0.11, 0.11, 20, 0.11, 0.11, 0.11], r=1.0
+        ),
+        payload=1.0 + LOAD_ERROR,
+        model_payload=1.0,
+        avoidance=AvoidanceSettings(
+            safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0), law=law
+        ),
+        name="campaign-hard",
+    )
+
+
+def obstacles_of(case):
+    """The case's :class:`Obstacle` objects."""
+    return tuple(Obstacle(r, list(t), [list(p) for p in pts], list(v), role)
+                 for r, t, pts, v, role in case.obstacles)  # fmt: skip
+
+
+def case_scenario(case, law="guarded"):
+    """The scenario of one hard case (what :func:`run_case` simulates)."""
+    return base_scenario(law).with_changes(
+        start=[*case.start, 0, 0, 0], goal=[*case.goal, 0, 0, 0], obstacles=obstacles_of(case),
+        name=f"campaign-hard-case{case.index}",
+    )  # fmt: skip
+
+
+def _ends_clear(base, obstacles, a, b, clear):
+    packed = pack_obstacles(obstacles)
+    robot = base.robot
+    for X, t in (([*a, 0, 0, 0], 0.0), ([*b, 0, 0, 0], base.duration)):
+        ee, cab = clearances(np.array(X, float), t, robot.anchors, robot.attachments, packed,
+                             robot.ee_radius)  # fmt: skip
+        if ee.min() < clear or cab.min() < clear:
+            return False
+    return True
+
+
+def _unit(rng):
+    v = rng.normal(size=3)
+    return v / np.linalg.norm(v)
+
+
+def _perp(rng, axis):
+    v = np.cross(axis, _unit(rng))
+    return v / np.linalg.norm(v)
+
+
+def _path_obstacle(rng, a, b, free, radius):
+    seg = b - a
+    center = a + rng.uniform(0.3, 0.7) * seg + rng.uniform(0.0, 0.04) * _perp(rng, seg)
+    if rng.uniform() < 0.5:
+        return (radius, (0.0,), (tuple(center),), (0.0, 0.0, 0.0), "path")
+    k = int(np.argmin(np.linalg.norm(free.X[:, :3] - center, axis=1)))
+    v = rng.uniform(0.05, MAX_SPEED) * _perp(rng, seg)
+    start = center - free.t[k] * v
+    return (radius, (0.0,), (tuple(start),), tuple(v), "path")
+
+
+def _cable_obstacle(rng, robot, free, radius):
+    k = int(rng.integers(int(0.1 * len(free.t)), int(0.6 * len(free.t))))
+    X = free.X[k]
+    i = int(rng.integers(robot.n_cables))
+    tip = X[:3] + rotation_matrix(X[3:6]) @ robot.attachments[i]
+    u = rng.uniform(0.3, 0.8)
+    point = robot.anchors[i] + u * (tip - robot.anchors[i])
+    side = _perp(rng, tip - robot.anchors[i])
+    center = point + (radius + rng.uniform(0.01, 0.05)) * side
+    return (radius, (0.0,), (tuple(center),), (0.0, 0.0, 0.0), "cable")
+
+
+def _wander_obstacle(rng, a, b, radius):
+    p = a + rng.uniform(0.2, 0.8) * (b - a) + rng.uniform(0.05, 0.12) * _perp(rng, b - a)
+    t = rng.uniform(0.0, 2.0)
+    times, points = [t], [p]
+    for _ in range(2):  # two turns
+        leg = rng.uniform(0.05, 0.2)
+        p = p + leg * _unit(rng)
+        t = t + leg / rng.uniform(0.05, MAX_SPEED)
+        times.append(t)
+        points.append(p)
+    return (radius, tuple(times), tuple(map(tuple, points)), (0.0, 0.0, 0.0), "wander")
+
+
+def draw_cases(n, seed=20261214, base=None, clear=END_CLEARANCE):
+    """Draw ``n`` hard cases (see the module docstring); reproducible for a seed.
+
+    Draws that cannot be set up (an infeasible start, an obstacle over an end) or whose ends
+    keep less than ``clear`` from an obstacle are redrawn with the same generator.
+    """
+    rng = np.random.default_rng(seed)
+    base = base or base_scenario()
+    robot = base.robot
+    cases = []
+    while len(cases) < n:
+        a = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
+        b = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
+        if np.linalg.norm(b - a) < 0.15:
+            continue
+        wander = rng.uniform() < 0.5
+        try:
+            sc = base.with_changes(start=[*a, 0, 0, 0], goal=[*b, 0, 0, 0], obstacles=())
+            free = simulate(sc, avoidance=False, warn=False)
+            obs = [_path_obstacle(rng, a, b, free, rng.uniform(*RADII)),
+                   _cable_obstacle(rng, robot, free, rng.uniform(*RADII))]  # fmt: skip
+            case = _valid(len(cases), a, b, obs, sc, base, clear)
+            if wander and case is not None:
+                # the wanderer is drawn again until it fits (dropping the whole case instead
+                # would leave the three-obstacle cases rare); twenty misses drop the case
+                case = None
+                for _ in range(20):
+                    third = _wander_obstacle(rng, a, b, rng.uniform(*RADII))
+                    case = _valid(len(cases), a, b, [*obs, third], sc, base, clear)
+                    if case is not None:
+                        break
+        except CableRobotError:
+            continue
+        if case is not None:
+            cases.append(case)
+    return cases
+
+
+def _valid(index, a, b, obs, sc, base, clear):
+    """The case, or None where its start overlaps an obstacle or an end keeps < ``clear``."""
+    case = HardCase(index, tuple(a), tuple(b), tuple(obs))
+    objects = obstacles_of(case)
+    try:
+        sc.with_changes(obstacles=objects)  # validates the start against the obstacles
+    except CableRobotError:
+        return None
+    return case if _ends_clear(base, objects, a, b, clear) else None
+
+
+def run_case(args):
+    """Run one case ``(case, law)`` and its obstacle-free twin; returns a plain dict."""
+    case, law = args
+    sc = case_scenario(case, law)
+    r = simulate(sc, warn=False)
+    r0 = simulate(sc.with_changes(obstacles=()), warn=False)
+    o = r.summary["obstacles"]
+    err, err0 = r.summary["final_position_error_norm"], r0.summary["final_position_error_norm"]
+    return {
+        "index": case.index,
+        "moving": any(
+            role != "cable" and (len(t) > 1 or any(v)) for _, t, _, v, role in case.obstacles
+        ),
+        "obstacles": len(case.obstacles),
+        "status": r.summary["status"],
+        "min_ee_clearance": o["min_ee_clearance"],
+        "min_cable_clearance": o["min_cable_clearance"],
+        "collided": o["collided"],
+        "first_collision": o["first_collision"],
+        "final_error": err,
+        "free_final_error": err0,
+        "min_tension": r.summary["min_tension"],
+        "slack": bool(r.summary["min_tension"] < 0),
+        "success": bool(r.ok and not o["collided"] and err <= err0 + 0.01),
+    }
+
+
+def run_campaign(cases, law="guarded", n_workers=None, engine=None):
+    """Run every case on ``engine`` (default this machine's cores); per-case dicts in order."""
+    return pmap(run_case, [(c, law) for c in cases], n_workers, chunksize=2, engine=engine)

@@ -1,0 +1,63 @@
+"""The hard campaign's cases, and failures saved as scenario files that reproduce them."""
+
+import json
+
+import numpy as np
+import pytest
+
+import cablerobot as cr
+from cablerobot import campaign_hard as ch
+from cablerobot.cli import main
+from cablerobot.core.scene import clearances
+from cablerobot.obstacles import pack_obstacles
+
+
+@pytest.fixture(scope="module")
+def hard_cases():
+    return ch.draw_cases(6, seed=5)
+
+
+def test_hard_cases_follow_their_rules(hard_cases):
+    robot = cr.load_robot("icasbot")
+    for case in hard_cases:
+        roles = [o[4] for o in case.obstacles]
+        assert roles[:2] == ["path", "cable"] and len(roles) in (2, 3)
+        for radius, times, points, velocity, _ in case.obstacles:
+            assert ch.RADII[0] <= radius <= ch.RADII[1]
+            legs = np.diff(np.array(points), axis=0)
+            speeds = np.linalg.norm(legs, axis=1) / np.diff(times) if len(times) > 1 else []
+            assert np.all(np.asarray(speeds) <= ch.MAX_SPEED + 1e-12)
+            assert np.linalg.norm(velocity) <= ch.MAX_SPEED + 1e-12
+        packed = pack_obstacles(ch.obstacles_of(case))
+        for X, t in (([*case.start, 0, 0, 0], 0.0), ([*case.goal, 0, 0, 0], 12.0)):
+            ee, cab = clearances(np.array(X, float), t, robot.anchors, robot.attachments,
+                                 packed, robot.ee_radius)  # fmt: skip
+            assert min(ee.min(), cab.min()) >= ch.END_CLEARANCE
+    assert any(len(c.obstacles) == 3 for c in hard_cases)
+
+
+def test_a_hard_case_is_judged_against_its_obstacle_free_twin(hard_cases):
+    row = ch.run_case((hard_cases[0], "guarded"))
+    sc = ch.case_scenario(hard_cases[0])
+    free = cr.simulate(sc.with_changes(obstacles=()), warn=False)
+    assert row["free_final_error"] == free.summary["final_position_error_norm"]
+    assert sc.payload == pytest.approx(sc.model_payload + 0.1)
+    ok = not row["collided"] and row["final_error"] <= row["free_final_error"] + 0.01
+    assert row["success"] == (ok and row["status"] == "ok")
+
+
+@pytest.mark.parametrize("kind", ["standard", "hard"])
+def test_saved_failures_reload_and_reproduce_their_outcome(kind, tmp_path, capsys):
+    out, folder = tmp_path / "c.json", tmp_path / "fail"
+    # the paper's law fails most cases: failures to save
+    argv = ["campaign", "--kind", kind, "--law", "paper", "--runs", "3", "--seed", "2",
+            "--workers", "2", "--save-failures", str(folder), "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    rows = {r["index"]: r for r in json.loads(out.read_text())["per_case"]}
+    files = sorted(folder.glob("*.toml"))
+    assert len(files) == sum(not r["success"] for r in rows.values()) > 0
+    for f in files:
+        index = int(f.stem.split("case")[-1])
+        r = cr.simulate(cr.load_scenario(f), warn=False)
+        assert r.summary["obstacles"]["collided"] == rows[index]["collided"]
+        assert r.summary["final_position_error_norm"] == rows[index]["final_error"]
