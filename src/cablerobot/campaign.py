@@ -73,9 +73,10 @@ def _segment_time(r, point):
     return float(r.t[k])
 
 
-def _ends_clear(base, ob, a, b, margin):
-    """Whether the robot at the start (t = 0) and at the goal (end time) keeps ``margin``."""
-    packed = pack_obstacles((ob,))
+def ends_clear(base, obstacles, a, b, margin):
+    """Whether the robot at the start (t = 0) and at the goal (end time) keeps ``margin`` from
+    every one of ``obstacles`` (end-effector sphere and cables) [m]."""
+    packed = pack_obstacles(obstacles)
     robot = base.robot
     for X, t in (([*a, 0, 0, 0], 0.0), ([*b, 0, 0, 0], base.duration)):
         ee, cab = clearances(np.array(X, float), t, robot.anchors, robot.attachments, packed,
@@ -129,7 +130,7 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
             continue
         if np.linalg.norm(center - a) < RR or np.linalg.norm(ob.center(base.duration) - b) < RR:
             continue
-        if not _ends_clear(base, ob, a, b, margin):
+        if not ends_clear(base, (ob,), a, b, margin):
             continue
         cases.append(
             Case(i, tuple(a), tuple(b), tuple(center), tuple(velocity), offset, moving, radius)
@@ -147,26 +148,28 @@ def case_scenario(case, law="guarded"):
     )
 
 
-def run_case(args):
-    """Run one case ``(case, law)``; returns a plain dict."""
-    case, law = args
-    r = simulate(case_scenario(case, law), warn=False)
-    o = r.summary["obstacles"]
-    err = r.summary["final_position_error_norm"]
+def outcome(result):
+    """A campaign row's fields of one run: status, clearances, collision, final error, slack."""
+    s, o = result.summary, result.summary["obstacles"]
     return {
-        "index": case.index,
-        "moving": case.moving,
-        "offset": case.offset,
-        "status": r.summary["status"],
+        "status": s["status"],
         "min_ee_clearance": o["min_ee_clearance"],
         "min_cable_clearance": o["min_cable_clearance"],
         "collided": o["collided"],
         "first_collision": o["first_collision"],
-        "final_error": err,
-        "min_tension": r.summary["min_tension"],
-        "slack": bool(r.summary["min_tension"] < 0),
-        "success": bool(r.ok and not o["collided"] and err < 0.01),
+        "final_error": s["final_position_error_norm"],
+        "min_tension": s["min_tension"],
+        "slack": bool(s["min_tension"] < 0),
     }
+
+
+def run_case(args):
+    """Run one case ``(case, law)``; returns a plain dict."""
+    case, law = args
+    r = simulate(case_scenario(case, law), warn=False)
+    row = {"index": case.index, "moving": case.moving, "offset": case.offset, **outcome(r)}
+    row["success"] = bool(r.ok and not row["collided"] and row["final_error"] < 0.01)
+    return row
 
 
 def run_campaign(cases, law="guarded", n_workers=None, engine=None):

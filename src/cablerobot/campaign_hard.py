@@ -18,17 +18,15 @@ position error at most 1 cm above the same run's without obstacles (the load err
 """
 
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 
+from .campaign import _icasbot, ends_clear, outcome
 from .core.rotation import rotation_matrix
-from .core.scene import clearances
 from .errors import CableRobotError
-from .obstacles import AvoidanceSettings, Obstacle, pack_obstacles
+from .obstacles import AvoidanceSettings, Obstacle
 from .parallel import pmap
 from .regulator import LQRSettings
-from .robot_file import load_robot
 from .scenario import Scenario
 from .simulation import simulate
 
@@ -51,11 +49,6 @@ class HardCase:
     start: tuple
     goal: tuple
     obstacles: tuple
-
-
-@cache
-def _icasbot():
-    return load_robot("icasbot")
 
 
 def base_scenario(law="guarded", duration=12.0):
@@ -89,17 +82,6 @@ def case_scenario(case, law="guarded"):
         start=[*case.start, 0, 0, 0], goal=[*case.goal, 0, 0, 0], obstacles=obstacles_of(case),
         name=f"campaign-hard-case{case.index}",
     )  # fmt: skip
-
-
-def _ends_clear(base, obstacles, a, b, clear):
-    packed = pack_obstacles(obstacles)
-    robot = base.robot
-    for X, t in (([*a, 0, 0, 0], 0.0), ([*b, 0, 0, 0], base.duration)):
-        ee, cab = clearances(np.array(X, float), t, robot.anchors, robot.attachments, packed,
-                             robot.ee_radius)  # fmt: skip
-        if ee.min() < clear or cab.min() < clear:
-            return False
-    return True
 
 
 def _unit(rng):
@@ -194,7 +176,7 @@ def _valid(index, a, b, obs, sc, base, clear):
         sc.with_changes(obstacles=objects)  # validates the start against the obstacles
     except CableRobotError:
         return None
-    return case if _ends_clear(base, objects, a, b, clear) else None
+    return case if ends_clear(base, objects, a, b, clear) else None
 
 
 def run_case(args):
@@ -203,25 +185,18 @@ def run_case(args):
     sc = case_scenario(case, law)
     r = simulate(sc, warn=False)
     r0 = simulate(sc.with_changes(obstacles=()), warn=False)
-    o = r.summary["obstacles"]
-    err, err0 = r.summary["final_position_error_norm"], r0.summary["final_position_error_norm"]
-    return {
+    row = {
         "index": case.index,
         "moving": any(
             role != "cable" and (len(t) > 1 or any(v)) for _, t, _, v, role in case.obstacles
         ),
         "obstacles": len(case.obstacles),
-        "status": r.summary["status"],
-        "min_ee_clearance": o["min_ee_clearance"],
-        "min_cable_clearance": o["min_cable_clearance"],
-        "collided": o["collided"],
-        "first_collision": o["first_collision"],
-        "final_error": err,
-        "free_final_error": err0,
-        "min_tension": r.summary["min_tension"],
-        "slack": bool(r.summary["min_tension"] < 0),
-        "success": bool(r.ok and not o["collided"] and err <= err0 + 0.01),
+        **outcome(r),
+        "free_final_error": r0.summary["final_position_error_norm"],
     }
+    ok = not row["collided"] and row["final_error"] <= row["free_final_error"] + 0.01
+    row["success"] = bool(r.ok and ok)
+    return row
 
 
 def run_campaign(cases, law="guarded", n_workers=None, engine=None):
