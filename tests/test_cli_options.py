@@ -147,7 +147,13 @@ def test_every_option_of_every_command_is_exercised_here():
     p = build_parser()
     sub = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction))
     here = Path(__file__).read_text()
-    others = ("test_cli.py", "test_output.py", "test_reproduce.py", "test_sweep.py")
+    others = (
+        "test_cli.py",
+        "test_output.py",
+        "test_reproduce.py",
+        "test_sweep.py",
+        "test_campaign_hard.py",
+    )
     elsewhere = "".join(Path(__file__).with_name(n).read_text() for n in others)
     missing = []
     for name, sp in sub.choices.items():
