@@ -66,7 +66,7 @@ def test_dlcc_resolution_ceiling_step_accuracy_and_no_figures(short, tmp_path, c
     assert rep["resolution"] == 0.25
     payloads = [e["payload"] for e in rep["scan"]]
     assert max(payloads) <= 1.0 + 1e-12  # the ceiling
-    np.testing.assert_allclose(np.diff(payloads[: len(payloads)]), 0.5)  # the step
+    np.testing.assert_allclose(np.diff(payloads), 0.5)  # the step
     assert rep["dlcc"] <= 1.0
     assert not list(out.glob("*.png"))
     # a 1 s run cannot settle within 1 cm: with --accuracy 0.01 accuracy binds at once

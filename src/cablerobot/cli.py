@@ -14,7 +14,7 @@ import numpy as np
 
 from .compiled_cache import clear_after, clear_cache, is_cache_error
 from .errors import CableRobotError, ConfigError, SlackCableWarning
-from .output import write_json, write_text
+from .output import csv_text, write_json, write_text
 
 #: exit codes: 0 success, 1 a run whose verdict fails, 2 bad input, 3 an internal error
 EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 1, 2, 3
@@ -115,18 +115,6 @@ def _default_box(robot):
     return lo + pad, hi - pad
 
 
-def _csv_text(header, rows):
-    """CSV text of a header and rows (written whole, then moved into place)."""
-    import csv
-    import io
-
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    return buf.getvalue()
-
-
 def _cmd_workspace(args):
     from . import plots
     from .robot_file import load_robot
@@ -147,7 +135,7 @@ def _cmd_workspace(args):
     eng = _engine(args)
     wmap = wrench_feasible_workspace(robot, poses, payload=args.payload, engine=eng)
     rows = wmap.rows()
-    write_text(out / "workspace.csv", _csv_text(list(rows[0]), [list(r.values()) for r in rows]))
+    write_text(out / "workspace.csv", csv_text(list(rows[0]), [list(r.values()) for r in rows]))
     plots.plot_workspace(wmap, robot, out / "workspace.png")
     plots.plot_workspace_3d(wmap, robot, out / "workspace_3d.png")
     print(f"workspace     {int(wmap.feasible.sum())} of {len(rows)} poses wrench-feasible "
@@ -162,7 +150,7 @@ def _cmd_workspace(args):
         header = ["x", "y", "z", "psi", "theta", "phi", "dlcc", "binding"]
         table = [[*map(float, X), r["dlcc"], r["binding"]]
                  for X, r in zip(starts, res, strict=True)]  # fmt: skip
-        write_text(out / "dlcc_map.csv", _csv_text(header, table))
+        write_text(out / "dlcc_map.csv", csv_text(header, table))
         plots.plot_dlcc_map(starts, [r["dlcc"] for r in res], robot, out / "dlcc_map.png",
                             title=f"{robot.name}: DLCC of a move by {args.move[:3]} m "
                             f"({sc.name}'s controller)")  # fmt: skip

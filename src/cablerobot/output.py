@@ -98,6 +98,18 @@ def write_summary(summary, path):
     write_text(path, json.dumps(summary, indent=2, allow_nan=False) + "\n")
 
 
+def csv_text(header, rows):
+    """CSV text of a header line and rows of cells (to be written whole, atomically)."""
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
 def write_text(path, text):
     """Write ``text`` to ``path`` atomically (see :func:`write_atomic`)."""
     write_atomic(path, lambda tmp: Path(tmp).write_text(text))

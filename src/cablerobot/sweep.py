@@ -10,7 +10,6 @@ row with its error, not the end of the sweep.
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import sys
@@ -20,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CableRobotError, ConfigError
-from .output import write_json, write_text
+from .output import csv_text, write_json, write_text
 from .sweep_spec import FIELDS, SweepSpec, apply
 
 CHECKPOINT = "sweep.checkpoint.csv"
@@ -215,7 +214,7 @@ def run_sweep(spec: SweepSpec, out, engine=None, resume=False, progress=True) ->
     new = not ckpt.exists() or ckpt.stat().st_size == 0
     if not new and rows:
         # drop a row cut by the interruption (it is run again): rewrite the whole rows
-        write_text(ckpt, _csv_text(cols, rows))
+        write_text(ckpt, _table_text(cols, rows))
     try:
         with open(ckpt, "a", newline="") as fh:
             w = csv.writer(fh)
@@ -235,19 +234,14 @@ def run_sweep(spec: SweepSpec, out, engine=None, resume=False, progress=True) ->
     return rows
 
 
-def _csv_text(cols, rows):
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(cols)
-    for r in rows:
-        w.writerow([_cell(r.get(c, "")) for c in cols])
-    return buf.getvalue()
+def _table_text(cols, rows):
+    return csv_text(cols, ([_cell(r.get(c, "")) for c in cols] for r in rows))
 
 
 def write_table(rows, cols, out) -> list[Path]:
     """``sweep.csv`` always, ``sweep.parquet`` when pandas and pyarrow are installed."""
     out = Path(out)
-    write_text(out / "sweep.csv", _csv_text(cols, rows))
+    write_text(out / "sweep.csv", _table_text(cols, rows))
     written = [out / "sweep.csv"]
     try:
         import pandas as pd
