@@ -112,46 +112,66 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
         Approach bounds in use, for
         :func:`cablerobot.core.control.tension_feasible_command` (0 for the paper's law).
     """
-    u, u_main = work.u, work.u_main
     m = obstacles.radius.shape[0]
-    n = anchors.shape[0]
-    RR = avoid.safety_radius
-    g = vec(X_goal)
-    u_main[:] = 0.0
-    add_regulator_input(X, Xd, g, X_goal, K, 1.0, u_main)
-    u[:] = u_main
-    work.ee_active[:] = 0.0
-    work.cable_active[:] = 0.0
-    work.setpoints[:] = np.nan
+    main_signal_into(X, Xd, X_goal, K, work.u, work.u_main, work.ee_active, work.cable_active,
+                     work.setpoints)  # fmt: skip
     if not (avoid.ee_on or avoid.cables_on) or m == 0:
         return False, 0
-    centers, dists = geometry.centers, geometry.dist
-    near = False
-    for j in range(m):
+    if not any_near(X, geometry.centers, geometry.dist, avoid):
+        return False, 0  # nothing within any safety sphere: the main signal alone (Eq. (5))
+    return True, avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid,
+                                      geometry, work)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def main_signal_into(X, Xd, X_goal, K, u, u_main, ee_active, cable_active, setpoints):
+    """The main signal ``u* = −K [X − X_f; Ẋ]`` (Eq. (5)) into ``u_main`` and ``u``, and every
+    avoidance flag and set point cleared (the first part of :func:`avoidance_input_into`)."""
+    for k in range(6):
+        u_main[k] = 0.0
+    add_regulator_input(X, Xd, vec(X_goal), X_goal, K, 1.0, u_main)
+    for k in range(6):
+        u[k] = u_main[k]
+    ee_active[:] = 0.0
+    cable_active[:] = 0.0
+    setpoints[:] = np.nan
+
+
+@njit(cache=True, inline="always")
+def any_near(X, centers, dists, avoid):
+    """Whether some obstacle is within the safety sphere ``RR`` of the end-effector (with its
+    terms on) or of a cable (with theirs on): where an avoidance law acts at all."""
+    RR = avoid.safety_radius
+    for j in range(centers.shape[0]):
         d0, d1, d2 = centers[j, 0] - X[0], centers[j, 1] - X[1], centers[j, 2] - X[2]
         if (avoid.ee_on and d0 * d0 + d1 * d1 + d2 * d2 < RR * RR) or (
             avoid.cables_on and dists[j].min() < RR
         ):
-            near = True
-            break
-    if not near:  # nothing within any safety sphere: the main signal alone (Eq. (5))
-        return False, 0
+            return True
+    return False
+
+
+@njit(cache=True)
+def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geometry, work):
+    """The avoidance law's part of :func:`avoidance_input_into`, once :func:`any_near` holds:
+    ``work.u`` becomes the combined input; returns ``n_bound``."""
+    n = anchors.shape[0]
+    g = vec(X_goal)
     p = vec(X)
     V1 = sub(vec(X_start), p)
     V1f = sub(p, g)
     d_ie = norm(V1)
-    u[:] = 0.0  # the avoidance terms; each law adds the main signal with its weight
+    work.u[:] = 0.0  # the avoidance terms; each law adds the main signal with its weight
     if avoid.law != LAW_GUARDED:
         paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, geometry, work)
-        return True, 0
+        return 0
     ta0, ta1, ta2 = -p[0], -p[1], -p[2]
     for i in range(n):
         ta0 += anchors[i, 0] / n
         ta1 += anchors[i, 1] / n
         ta2 += anchors[i, 2] / n
-    n_bound = guarded_input_into(X, Xd, X_goal, V1, V1f, (ta0, ta1, ta2), d_ie, anchors,
-                                 obstacles, avoid, geometry, work)  # fmt: skip
-    return True, n_bound
+    return guarded_input_into(X, Xd, X_goal, V1, V1f, (ta0, ta1, ta2), d_ie, anchors, obstacles,
+                              avoid, geometry, work)  # fmt: skip
 
 
 @njit(cache=True)

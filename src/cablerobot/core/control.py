@@ -6,19 +6,38 @@ and motor torques using the controller's own model ``m̂`` (a
 The regulator gives ``v = Ẍ_d + u*`` with ``Ẍ_d = 0`` and ``u* = −K e_r`` (Eq. (5)).
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from .dynamics import generalized_force, solve_mass_matrix
+from .dynamics import DynamicsWork, dynamics_work, generalized_force_into, solve_mass_matrix
 from .kinematics import cable_state
-from .linalg import lower_bounded_lsq, matvec, solve
-from .motors import drum_speeds, motor_torques
+from .linalg import lower_bounded_lsq, matvec, solve, solve_into
+from .rotation import euler_rate_matrix, euler_rate_matrix_dot
 from .tension_distribution import METHOD_EXACT, distribute
 
 #: weight of a crossed limit in :func:`tension_feasible_command`, against 1 for the command
 #: (10 to 100 give the same campaign rate; 1e4, a near-hard limit, lets the give-way run the
 #: robot out of its workspace more often)
 PENALTY_WEIGHT = 10.0
+
+
+class ControlWork(NamedTuple):
+    """Scratch of :func:`feedback_linearization_into`, reused at every control step."""
+
+    w: np.ndarray  #: (6,) generalised force D̂ v + Ĉ + ĝ̂ [N, N·m]
+    wrench: np.ndarray  #: (6,) −w, the wrench the cables must produce
+    A: np.ndarray  #: (6, n) S_Jᵀ
+    lu: np.ndarray  #: (6, 6) elimination scratch of the square solve
+    dynamics: DynamicsWork  #: scratch of the model's dynamics
+
+
+@njit(cache=True)
+def control_work(n):
+    """An uninitialised :class:`ControlWork` for ``n`` cables."""
+    return ControlWork(np.empty(6), np.empty(6), np.empty((6, n)), np.empty((6, 6)),
+                       dynamics_work())  # fmt: skip
 
 
 @njit(cache=True)
@@ -112,17 +131,50 @@ def feedback_linearization(X, Xd, v, model_hat, dist):
 @njit(cache=True, inline="always")
 def feedback_linearization_given(X, Xd, v, model_hat, dist, S, bias):
     """:func:`feedback_linearization` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
+    n = S.shape[0]
+    T = np.empty(n)
+    tau = np.empty(n)
+    o, od = X[3:6], Xd[3:6]
+    ok, residual = feedback_linearization_into(Xd, v, model_hat, dist, S, euler_rate_matrix(o),
+                                               euler_rate_matrix_dot(o, od), bias, T, tau,
+                                               control_work(n))  # fmt: skip
+    return T, tau, ok, residual
+
+
+@njit(cache=True, inline="always")
+def feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw):
+    """:func:`feedback_linearization` into ``T`` and ``tau``; returns ``ok, residual``.
+
+    ``S``, ``P``, ``Ṗ`` and ``bias`` are the Jacobian, the Euler-rate map, its rate and
+    ``Ṡ_J Ẋ`` at the measured state (a :class:`cablerobot.core.kinematics.CableState`);
+    ``cw`` is a :class:`ControlWork`. With the paper's exact distribution nothing is allocated.
+    """
     r = model_hat.drum_radius
-    w = generalized_force(X, Xd, v, model_hat)
+    w, wrench, A = cw.w, cw.wrench, cw.A
+    generalized_force_into(Xd, v, model_hat, P, Pd, w, cw.dynamics)
+    n = S.shape[0]
+    for k in range(6):
+        wrench[k] = -w[k]
+        for i in range(n):
+            A[k, i] = S[i, k]
     if dist.method == METHOD_EXACT:
-        T, ok = solve(S.T.copy(), -w)
+        ok = solve_into(A, wrench, T, cw.lu)
         residual = 0.0
     else:
-        T, residual, ok = distribute(S.T.copy(), -w, model_hat.t_min, model_hat.t_max, dist)
-    betad = drum_speeds(matvec(S, Xd), r)
-    betadd = drum_speeds(matvec(S, v) + bias, r)
-    tau = motor_torques(T, betadd, betad, r, model_hat.drum_inertia, model_hat.viscous)
-    return T, tau, ok, residual
+        T_d, residual, ok = distribute(A, wrench, model_hat.t_min, model_hat.t_max, dist)
+        T[:] = T_d
+    J, Cv = model_hat.drum_inertia, model_hat.viscous
+    for i in range(n):
+        qd = 0.0
+        qdd = 0.0
+        for k in range(6):
+            qd += S[i, k] * Xd[k]
+            qdd += S[i, k] * v[k]
+        # Eq. (2): τ = r T + J β̈ + C_v β̇ with β̇ = −q̇/r, β̈ = −q̈/r
+        betad = -qd / r[i]
+        betadd = -(qdd + bias[i]) / r[i]
+        tau[i] = r[i] * T[i] + J[i] * betadd + Cv[i] * betad
+    return ok, residual
 
 
 @njit(cache=True)
@@ -187,6 +239,17 @@ def tension_feasible_command_given(X, Xd, u, model_hat, dist, floor, W, E, bound
     T_u, tau_u, ok, res_u = feedback_linearization_given(X, Xd, u, model_hat, dist, S, bias)
     if not ok or T_u.min() >= floor:
         return u, T_u, tau_u, False, ok, res_u
+    return give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, n_bound, S,
+                    bias)  # fmt: skip
+
+
+@njit(cache=True)
+def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, n_bound, S, bias):
+    """The part of :func:`tension_feasible_command_given` after ``u``'s own tensions ``T_u``
+    (torques ``tau_u``, residual ``res_u``) were found to cross the floor; same returns.
+
+    The hot loop computes ``T_u`` into its buffers and calls this only where it is needed.
+    """
     n = T_u.shape[0]
     N = np.empty((6, n))  # v(T) = u + N (T − T_u), N = −D̂⁻¹ S_Jᵀ
     for i in range(n):

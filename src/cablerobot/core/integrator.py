@@ -20,17 +20,21 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .avoidance import LAW_GUARDED, avoidance_input_into, avoidance_workspace
-from .control import feedback_linearization_given, tension_feasible_command_given
-from .dynamics import forward_dynamics_given
-from .kinematics import cable_state
-from .linalg import matvec
-from .motors import drum_speeds, motor_torques
-from .plant import plant_acceleration_given
-from .scene import clearances_into, geometry_buffers, scene_geometry_into
+from .avoidance import (
+    LAW_GUARDED,
+    any_near,
+    avoidance_terms_into,
+    avoidance_workspace,
+    main_signal_into,
+)
+from .control import control_work, feedback_linearization_into, give_way
+from .dynamics import dynamics_work
+from .kinematics import cable_state_buffers, cable_state_into
+from .plant import plant_work
+from .scene import clearances_into, geometry_buffers, scene_geometry_rotated_into
+from .step import PLANT_MOTOR, PLANT_TENSION, plant_response_into, rk4_step_into, rk4_work
 
-PLANT_TENSION = 0
-PLANT_MOTOR = 1
+PLANT_KINDS = (PLANT_TENSION, PLANT_MOTOR)  #: a Loop's ``plant_kind`` (defined in .step)
 
 #: status codes returned by :func:`run_closed_loop`
 STATUS_OK = 0
@@ -49,61 +53,12 @@ PITCH_STOP = np.pi / 2 - 1e-3
 
 
 @njit(cache=True, inline="always")
-def plant_response(X, Xd, command, model, plant_kind):
-    """Acceleration and cable tensions of the chosen plant under a held command.
+def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, ce, cc):
+    """Write row ``k`` of every log (``ce``, ``cc``: the clearances, shape (m,), (m, n)).
 
-    Parameters
-    ----------
-    X, Xd : ndarray, shape (6,)
-    command : ndarray, shape (n,)
-        Tensions [N] (``PLANT_TENSION``) or motor torques [N·m] (``PLANT_MOTOR``).
-    model : Model
-        The true model.
-    plant_kind : int
-
-    Returns
-    -------
-    Xdd : ndarray, shape (6,)
-    T : ndarray, shape (n,)
-        Cable tensions [N].
-    ok : bool
+    Straight-line code on purpose: numba prunes the reference counts of the many arrays in
+    ``logs`` and ``work`` only within one basic block, and a branch here cost the step ~10 %.
     """
-    _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
-    return plant_response_given(X, Xd, command, model, plant_kind, S, bias)
-
-
-@njit(cache=True, inline="always")
-def plant_response_given(X, Xd, command, model, plant_kind, S, bias):
-    """:func:`plant_response` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
-    if plant_kind == PLANT_TENSION:
-        Xdd, ok = forward_dynamics_given(X, Xd, command, model, S)
-        return Xdd, command.copy(), ok
-    return plant_acceleration_given(X, Xd, command, model, S, bias)
-
-
-@njit(cache=True, inline="always")
-def _rk4_step(X, Xd, a1, cmd, dt, model, kind):
-    """One RK4 step of ``(X, Ẋ)`` under a held command, given the first stage's acceleration.
-
-    Returns ``X, Ẋ, ok``.
-    """
-    X2 = X + 0.5 * dt * Xd
-    V2 = Xd + 0.5 * dt * a1
-    a2, _, ok2 = plant_response(X2, V2, cmd, model, kind)
-    X3 = X + 0.5 * dt * V2
-    V3 = Xd + 0.5 * dt * a2
-    a3, _, ok3 = plant_response(X3, V3, cmd, model, kind)
-    X4 = X + dt * V3
-    V4 = Xd + dt * a3
-    a4, _, ok4 = plant_response(X4, V4, cmd, model, kind)
-    Xn = X + dt / 6.0 * (Xd + 2.0 * V2 + 2.0 * V3 + V4)
-    Vn = Xd + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-    return Xn, Vn, ok2 and ok3 and ok4
-
-
-@njit(cache=True, inline="always")
-def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, n_obs, ce, cc):
-    """Write row ``k`` of every log (clearances ``ce``, ``cc`` only with obstacles)."""
     logs.X[k] = X
     logs.Xd[k] = Xd
     logs.Xdd[k] = Xdd
@@ -113,9 +68,8 @@ def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, n_o
     logs.tau[k] = tau
     logs.omega[k] = omega
     logs.wrench_residual[k] = residual
-    if n_obs > 0:
-        logs.ee_clearance[k] = ce
-        logs.cable_clearance[k] = cc
+    logs.ee_clearance[k] = ce
+    logs.cable_clearance[k] = cc
     logs.ee_active[k] = work.ee_active
     logs.cable_active[k] = work.cable_active
     logs.setpoints[k] = work.setpoints
@@ -228,72 +182,109 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
     logs : Logs
         Rows past ``k_end`` are unset.
     """
+    logs = log_buffers(loop.n_steps + 1, plant.anchors.shape[0], obstacles.radius.shape[0])
+    status, k = run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid,
+                                     loop, logs)  # fmt: skip
+    return status, k, logs
+
+
+@njit(cache=True)
+def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop, logs):
+    """:func:`run_closed_loop` into given logs (``n_steps + 1`` rows or more, rewritten);
+    returns ``status, k_end``.
+
+    The step allocates nothing (unless the guarded law gives way): its buffers are made once
+    per call (:mod:`cablerobot.core.step`), so that a batch of runs
+    (:mod:`cablerobot.core.batch`) reuses one set of logs.
+    """
     dt, ctrl_every, plant_kind = loop.dt, loop.ctrl_every, loop.plant_kind
     n_steps = loop.n_steps
     n = plant.anchors.shape[0]
     n_obs = obstacles.radius.shape[0]
-    logs = log_buffers(n_steps + 1, n, n_obs)
-    # buffers reused at every sample: the avoidance law and the clearance log allocate nothing
+    # buffers reused at every sample: nothing below allocates unless the guarded law gives way
+    cs, cs_stage = cable_state_buffers(n), cable_state_buffers(n)  # the sample's, a stage's
+    rk, dw, pw, cw = rk4_work(n), dynamics_work(), plant_work(n), control_work(n)
     work = avoidance_workspace(n_obs, n)
     geometry = geometry_buffers(n_obs, n)
     ce = np.empty(n_obs)
     cc = np.empty((n_obs, n))
-    r = plant.drum_radius
+    a = np.empty(6)  # the plant's acceleration at the sample
+    T = np.empty(n)  # its cable tensions [N]
+    Tc = np.zeros(n)  # commanded tensions, held between control steps [N]
+    tau = np.zeros(n)  # commanded torques, held between control steps [N·m]
+    tau_log = np.empty(n)  # logged torques, Eq. (2) with the actual drum motion [N·m]
+    omega = np.empty(n)  # drum speeds [rad/s]
+    r, J, Cv = plant.drum_radius, plant.drum_inertia, plant.viscous
     X = X0.copy()
     Xd = Xd0.copy()
-    tau = np.zeros(n)
-    Tc = np.zeros(n)
     residual = 0.0
     status = STATUS_OK
+    avoid_any = (avoid.ee_on or avoid.cables_on) and n_obs > 0
     k = 0
     while True:
-        q, S, bias = cable_state(X, Xd, plant.anchors, plant.attachments)
+        cable_state_into(X, Xd, plant.anchors, plant.attachments, cs, True)
         if n_obs > 0:
             # one geometry per sample serves the law (model) and the log (plant); they differ
             # only if the model's geometry differs, which Scenario does not allow
-            scene_geometry_into(X, k * dt, plant.anchors, plant.attachments, obstacles, geometry)
+            scene_geometry_rotated_into(X, cs.R, k * dt, plant.anchors, plant.attachments,
+                                        obstacles, geometry)  # fmt: skip
         if k % ctrl_every == 0:
-            near, n_bound = avoidance_input_into(X, Xd, X0, X_goal, K, model_hat.anchors,
-                                                 obstacles, avoid, geometry, work)  # fmt: skip
-            u = work.u
-            if avoid.law == LAW_GUARDED and near:
+            # avoidance_input_into, in parts: the law's call is made only where it acts
+            main_signal_into(X, Xd, X_goal, K, work.u, work.u_main, work.ee_active,
+                             work.cable_active, work.setpoints)  # fmt: skip
+            near = avoid_any and any_near(X, geometry.centers, geometry.dist, avoid)
+            n_bound = 0
+            if near:
+                n_bound = avoidance_terms_into(X, Xd, X0, X_goal, model_hat.anchors, obstacles,
+                                               avoid, geometry, work)  # fmt: skip
+            okc, residual = feedback_linearization_into(Xd, work.u, model_hat, dist, cs.S, cs.P,
+                                                        cs.Pd, cs.bias, Tc, tau, cw)  # fmt: skip
+            if avoid.law == LAW_GUARDED and near and okc and Tc.min() < avoid.tension_floor:
                 # near an obstacle the guarded law never asks a cable to push (below the floor)
-                u, Tc, tau, _, okc, residual = tension_feasible_command_given(
-                    X, Xd, u, model_hat, dist, avoid.tension_floor, work.metric, work.limits,
-                    work.bounds, n_bound, S, bias,
+                # (tension_feasible_command_given, whose first part is the line above)
+                _, Tg, taug, _, okc, residual = give_way(
+                    X, Xd, work.u, Tc, tau, residual, model_hat, dist, avoid.tension_floor,
+                    work.metric, work.limits, work.bounds, n_bound, cs.S, cs.bias,
                 )  # fmt: skip
-            else:
-                Tc, tau, okc, residual = feedback_linearization_given(X, Xd, u, model_hat, dist,
-                                                                      S, bias)  # fmt: skip
+                for i in range(n):
+                    Tc[i] = Tg[i]
+                    tau[i] = taug[i]
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
         if status == STATUS_OK and not (all_finite(tau) and all_finite(Tc)):
             status = STATUS_NONFINITE
         cmd = Tc if plant_kind == PLANT_TENSION else tau
-        a, T, okp = plant_response_given(X, Xd, cmd, plant, plant_kind, S, bias)
+        okp = plant_response_into(Xd, cmd, plant, plant_kind, cs, a, T, dw, pw)
         if status == STATUS_OK and not (okp and all_finite(a)):
             status = STATUS_PLANT_SINGULAR
         if status != STATUS_OK:
             # nothing computed at this sample is trustworthy: the logs end one row earlier
             k -= 1
             break
-        omega = drum_speeds(matvec(S, Xd), r)
-        if plant_kind == PLANT_TENSION:
-            # Eq. (2) with the drum motion that the tensions actually produce
-            betadd = drum_speeds(matvec(S, a) + bias, r)
-            tau_log = motor_torques(T, betadd, omega, r, plant.drum_inertia, plant.viscous)
-        else:
-            tau_log = tau
+        S, bias = cs.S, cs.bias
+        for i in range(n):
+            qd = 0.0
+            qdd = 0.0
+            for c in range(6):
+                qd += S[i, c] * Xd[c]
+                qdd += S[i, c] * a[c]
+            omega[i] = -qd / r[i]
+            if plant_kind == PLANT_TENSION:
+                # Eq. (2) with the drum motion that the tensions actually produce
+                betadd = -(qdd + bias[i]) / r[i]
+                tau_log[i] = r[i] * T[i] + J[i] * betadd + Cv[i] * omega[i]
+            else:
+                tau_log[i] = tau[i]
         if n_obs > 0:
             clearances_into(X, geometry, obstacles.radius, avoid.ee_radius, ce, cc)
-        record_sample(logs, k, X, Xd, a, q, T, Tc, tau_log, omega, residual, work, n_obs, ce, cc)
+        record_sample(logs, k, X, Xd, a, cs.q, T, Tc, tau_log, omega, residual, work, ce, cc)
         status = sample_stop(loop, n_obs, ce, cc, T)
         if status != STATUS_OK or k == n_steps:
             break
         pitch_before = X[4]
-        X, Xd, ok = _rk4_step(X, Xd, a, cmd, dt, plant, plant_kind)
+        ok = rk4_step_into(X, Xd, a, cmd, dt, plant, plant_kind, rk, cs_stage, dw, pw)
         status = step_stop(ok, all_finite(X) and all_finite(Xd), X[4], pitch_before)
         if status != STATUS_OK:
             break  # the failed state is not logged: the last row is the last good state
         k += 1
-    return status, k, logs
+    return status, k

@@ -6,11 +6,13 @@ taken with respect to the pose ``X = [x, y, z, ψ, θ, φ]`` (Euler angles, not 
 as in Eq. (1) of the paper.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from .linalg import cross, matvec, rmatvec
-from .rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
+from .rotation import euler_rate_matrix, euler_rate_matrix_dot, pose_maps_into, rotation_matrix
 
 
 @njit(cache=True)
@@ -57,6 +59,28 @@ def cable_lengths(X, anchors, attachments):
     return q
 
 
+class CableState(NamedTuple):
+    """Lengths, Jacobian and the pose's rotation maps at one ``(X, Ẋ)`` (:func:`cable_state_into`).
+
+    The hot loop keeps one per evaluation point and rewrites it; the dynamics and the
+    controller read ``R``, ``P`` and ``Ṗ`` from it instead of recomputing them.
+    """
+
+    q: np.ndarray  #: (n,) cable lengths [m]
+    S: np.ndarray  #: (n, 6) Jacobian S_J = ∂q/∂X
+    bias: np.ndarray  #: (n,) Ṡ_J Ẋ [m/s²]
+    R: np.ndarray  #: (3, 3) rotation body → world
+    P: np.ndarray  #: (3, 3) Euler-rate map, ω_b = P ȯ
+    Pd: np.ndarray  #: (3, 3) its time derivative Ṗ [1/s]
+
+
+@njit(cache=True)
+def cable_state_buffers(n):
+    """An uninitialised :class:`CableState` for ``n`` cables."""
+    return CableState(np.empty(n), np.empty((n, 6)), np.empty(n), np.empty((3, 3)),
+                      np.empty((3, 3)), np.empty((3, 3)))  # fmt: skip
+
+
 @njit(cache=True)
 def cable_state(X, Xd, anchors, attachments):
     """Lengths, Jacobian and velocity-product term of all cables in one pass.
@@ -84,30 +108,45 @@ def cable_state(X, Xd, anchors, attachments):
     ``δq_i = u_i · R(δθ_b × b_i) = (b_i × Rᵀu_i) · P δo``. A zero-length cable has no
     direction; its row is left as NaN so that callers detect it.
     """
+    cs = cable_state_buffers(anchors.shape[0])
+    cable_state_into(X, Xd, anchors, attachments, cs, True)
+    return cs.q, cs.S, cs.bias
+
+
+@njit(cache=True, inline="always")
+def cable_state_into(X, Xd, anchors, attachments, cs, with_bias):
+    """:func:`cable_state` written into the :class:`CableState` ``cs`` (allocates nothing).
+
+    With ``with_bias`` False, ``cs.bias`` is left as it was: the tension plant's RK4 stages
+    need the Jacobian only, and the bias is a quarter of the work.
+    """
     o = X[3:6]
     od = Xd[3:6]
-    R = rotation_matrix(o)
-    P = euler_rate_matrix(o)
-    Pd = euler_rate_matrix_dot(o, od)
-    wb = matvec(P, od)
-    wbd = matvec(Pd, od)  # body angular acceleration when Ẍ = 0
-    ww = matvec(R, wb)
-    wwd = matvec(R, wbd)
+    R, P, Pd = cs.R, cs.P, cs.Pd
+    pose_maps_into(o, od, R, P, Pd)
+    q, S, bias = cs.q, cs.S, cs.bias
+    # body angular velocity ω_b = P ȯ, its rate at Ẍ = 0, and both in the world frame
+    wb0 = P[0, 0] * od[0] + P[0, 1] * od[1] + P[0, 2] * od[2]
+    wb1 = P[1, 0] * od[0] + P[1, 1] * od[1] + P[1, 2] * od[2]
+    wb2 = P[2, 0] * od[0] + P[2, 1] * od[1] + P[2, 2] * od[2]
+    wbd0 = Pd[0, 0] * od[0] + Pd[0, 1] * od[1] + Pd[0, 2] * od[2]
+    wbd1 = Pd[1, 0] * od[0] + Pd[1, 1] * od[1] + Pd[1, 2] * od[2]
+    wbd2 = Pd[2, 0] * od[0] + Pd[2, 1] * od[1] + Pd[2, 2] * od[2]
+    ww0 = R[0, 0] * wb0 + R[0, 1] * wb1 + R[0, 2] * wb2
+    ww1 = R[1, 0] * wb0 + R[1, 1] * wb1 + R[1, 2] * wb2
+    ww2 = R[2, 0] * wb0 + R[2, 1] * wb1 + R[2, 2] * wb2
+    wwd0 = R[0, 0] * wbd0 + R[0, 1] * wbd1 + R[0, 2] * wbd2
+    wwd1 = R[1, 0] * wbd0 + R[1, 1] * wbd1 + R[1, 2] * wbd2
+    wwd2 = R[2, 0] * wbd0 + R[2, 1] * wbd1 + R[2, 2] * wbd2
     n = anchors.shape[0]
-    q = np.empty(n)
-    S = np.empty((n, 6))
-    bias = np.empty(n)
-    rb = np.empty(3)
-    ld = np.empty(3)
-    ldd = np.empty(3)
-    wrb = np.empty(3)
     for i in range(n):
         b = attachments[i]
-        for k in range(3):
-            rb[k] = R[k, 0] * b[0] + R[k, 1] * b[1] + R[k, 2] * b[2]
-        l0 = X[0] + rb[0] - anchors[i, 0]
-        l1 = X[1] + rb[1] - anchors[i, 1]
-        l2 = X[2] + rb[2] - anchors[i, 2]
+        rb0 = R[0, 0] * b[0] + R[0, 1] * b[1] + R[0, 2] * b[2]
+        rb1 = R[1, 0] * b[0] + R[1, 1] * b[1] + R[1, 2] * b[2]
+        rb2 = R[2, 0] * b[0] + R[2, 1] * b[1] + R[2, 2] * b[2]
+        l0 = X[0] + rb0 - anchors[i, 0]
+        l1 = X[1] + rb1 - anchors[i, 1]
+        l2 = X[2] + rb2 - anchors[i, 2]
         qi = np.sqrt(l0 * l0 + l1 * l1 + l2 * l2)
         q[i] = qi
         if qi == 0.0:
@@ -128,19 +167,21 @@ def cable_state(X, Xd, anchors, attachments):
         S[i, 2] = u2
         for k in range(3):
             S[i, 3 + k] = c0 * P[0, k] + c1 * P[1, k] + c2 * P[2, k]
+        if not with_bias:
+            continue
         # l̇ = ṗ + ω × Rb ; l̈ (Ẍ = 0) = ω̇ × Rb + ω × (ω × Rb)
-        wrb[0] = ww[1] * rb[2] - ww[2] * rb[1]
-        wrb[1] = ww[2] * rb[0] - ww[0] * rb[2]
-        wrb[2] = ww[0] * rb[1] - ww[1] * rb[0]
-        for k in range(3):
-            ld[k] = Xd[k] + wrb[k]
-        ldd[0] = wwd[1] * rb[2] - wwd[2] * rb[1] + ww[1] * wrb[2] - ww[2] * wrb[1]
-        ldd[1] = wwd[2] * rb[0] - wwd[0] * rb[2] + ww[2] * wrb[0] - ww[0] * wrb[2]
-        ldd[2] = wwd[0] * rb[1] - wwd[1] * rb[0] + ww[0] * wrb[1] - ww[1] * wrb[0]
-        uld = u0 * ld[0] + u1 * ld[1] + u2 * ld[2]
-        ld2 = ld[0] * ld[0] + ld[1] * ld[1] + ld[2] * ld[2]
-        bias[i] = u0 * ldd[0] + u1 * ldd[1] + u2 * ldd[2] + (ld2 - uld * uld) / qi
-    return q, S, bias
+        wrb0 = ww1 * rb2 - ww2 * rb1
+        wrb1 = ww2 * rb0 - ww0 * rb2
+        wrb2 = ww0 * rb1 - ww1 * rb0
+        ld0 = Xd[0] + wrb0
+        ld1 = Xd[1] + wrb1
+        ld2 = Xd[2] + wrb2
+        ldd0 = wwd1 * rb2 - wwd2 * rb1 + ww1 * wrb2 - ww2 * wrb1
+        ldd1 = wwd2 * rb0 - wwd0 * rb2 + ww2 * wrb0 - ww0 * wrb2
+        ldd2 = wwd0 * rb1 - wwd1 * rb0 + ww0 * wrb1 - ww1 * wrb0
+        uld = u0 * ld0 + u1 * ld1 + u2 * ld2
+        ld_sq = ld0 * ld0 + ld1 * ld1 + ld2 * ld2
+        bias[i] = u0 * ldd0 + u1 * ldd1 + u2 * ldd2 + (ld_sq - uld * uld) / qi
 
 
 @njit(cache=True)

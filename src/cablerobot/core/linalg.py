@@ -27,16 +27,28 @@ def solve(A, b):
         False when a pivot is below ``1e-12`` times the largest entry of ``A``, i.e. the
         matrix is singular to working precision.
     """
+    M = np.empty_like(A)
+    x = np.empty_like(b)
+    ok = solve_into(A, b, x, M)
+    return x, ok
+
+
+@njit(cache=True)
+def solve_into(A, b, x, M):
+    """:func:`solve` with the solution written into ``x`` and ``M`` (same shape as ``A``) as
+    the elimination's scratch; allocates nothing. Returns ``ok``."""
     m = A.shape[0]
-    M = A.copy()
-    x = b.copy()
+    for i in range(m):
+        x[i] = b[i]
+        for j in range(m):
+            M[i, j] = A[i, j]
     scale = 0.0
     for i in range(m):
         for j in range(m):
             if abs(M[i, j]) > scale:
                 scale = abs(M[i, j])
     if scale == 0.0 or not np.isfinite(scale):
-        return x, False
+        return False
     tol = 1e-12 * scale
     for k in range(m):
         p = k
@@ -46,7 +58,7 @@ def solve(A, b):
                 big = abs(M[i, k])
                 p = i
         if big <= tol:
-            return x, False
+            return False
         if p != k:
             for j in range(m):
                 M[k, j], M[p, j] = M[p, j], M[k, j]
@@ -62,7 +74,7 @@ def solve(A, b):
         for j in range(k + 1, m):
             s -= M[k, j] * x[j]
         x[k] = s / M[k, k]
-    return x, True
+    return True
 
 
 @njit(cache=True, inline="always")

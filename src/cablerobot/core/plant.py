@@ -11,12 +11,31 @@ The cable tension that results is ``T = (τ − J β̈ − C_v β̇)/r``; a nega
 cable would have gone slack, which the rigid-cable model cannot represent, so callers report it.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from .dynamics import coriolis, gravity_vector, mass_matrix
+from .dynamics import coriolis_into, dynamics_work, rotational_inertia_into
 from .kinematics import cable_state
-from .linalg import matvec, rmatvec, solve
+from .linalg import solve_into
+from .rotation import euler_rate_matrix, euler_rate_matrix_dot
+
+
+class PlantWork(NamedTuple):
+    """Scratch of :func:`plant_acceleration_into`, reused at every evaluation."""
+
+    M: np.ndarray  #: (6, 6) D plus the drums' reflected inertia
+    lu: np.ndarray  #: (6, 6) elimination scratch
+    rhs: np.ndarray  #: (6,) right-hand side
+    qd: np.ndarray  #: (n,) cable-length rates [m/s]
+    f: np.ndarray  #: (n,) the drum terms along each cable [N]
+
+
+@njit(cache=True)
+def plant_work(n):
+    """An uninitialised :class:`PlantWork` for ``n`` cables."""
+    return PlantWork(np.empty((6, 6)), np.empty((6, 6)), np.empty(6), np.empty(n), np.empty(n))
 
 
 @njit(cache=True)
@@ -48,27 +67,64 @@ def plant_acceleration(X, Xd, tau, model):
 @njit(cache=True)
 def plant_acceleration_given(X, Xd, tau, model, S, bias):
     """:func:`plant_acceleration` with ``S_J`` and ``Ṡ_J Ẋ`` at ``(X, Ẋ)`` already computed."""
-    mass, inertia, gravity = model.mass, model.inertia, model.gravity
+    n = S.shape[0]
+    Xdd = np.empty(6)
+    T = np.empty(n)
+    o, od = X[3:6], Xd[3:6]
+    P, Pd = euler_rate_matrix(o), euler_rate_matrix_dot(o, od)
+    ok = plant_acceleration_into(Xd, tau, model, S, P, Pd, bias, Xdd, T, plant_work(n),
+                                 dynamics_work())  # fmt: skip
+    return Xdd, T, ok
+
+
+@njit(cache=True)
+def plant_acceleration_into(Xd, tau, model, S, P, Pd, bias, Xdd, T, pw, dw):
+    """:func:`plant_acceleration` into ``Xdd`` and ``T`` (allocates nothing); returns ``ok``.
+
+    ``S``, ``P``, ``Ṗ`` and ``bias`` are the Jacobian, the Euler-rate map, its rate and
+    ``Ṡ_J Ẋ`` at the state; ``pw`` is a :class:`PlantWork`, ``dw`` a
+    :class:`~cablerobot.core.dynamics.DynamicsWork`.
+    """
+    mass, gravity = model.mass, model.gravity
     r, J, Cv = model.drum_radius, model.drum_inertia, model.viscous
     n = S.shape[0]
-    M = mass_matrix(X, mass, inertia)
-    qd = matvec(S, Xd)
-    jr2 = J / (r * r)
-    rhs = -coriolis(X, Xd, inertia) - gravity_vector(mass, gravity)
+    M, rhs, qd, f = pw.M, pw.rhs, pw.qd, pw.f
+    rotational_inertia_into(P, model.inertia, dw.IP, dw.rot)
+    for a in range(6):
+        for b in range(6):
+            M[a, b] = 0.0
+    for k in range(3):
+        M[k, k] = mass
+        for j in range(3):
+            M[3 + k, 3 + j] = dw.rot[k, j]
+    coriolis_into(Xd, model.inertia, P, Pd, dw.C)
+    for i in range(n):
+        s = 0.0
+        for k in range(6):
+            s += S[i, k] * Xd[k]
+        qd[i] = s
     # the drum terms, each along its own cable
-    f = np.empty(n)
     for i in range(n):
-        f[i] = tau[i] / r[i] + jr2[i] * bias[i] + Cv[i] / (r[i] * r[i]) * qd[i]
-    rhs -= rmatvec(S, f)
+        jr2 = J[i] / (r[i] * r[i])
+        f[i] = tau[i] / r[i] + jr2 * bias[i] + Cv[i] / (r[i] * r[i]) * qd[i]
+    for j in range(6):
+        gh = -mass * gravity[j] if j < 3 else 0.0
+        y = 0.0
+        for i in range(n):
+            y += S[i, j] * f[i]
+        rhs[j] = -dw.C[j] - gh - y
     for i in range(n):
+        jr2 = J[i] / (r[i] * r[i])
         for a in range(6):
-            sa = S[i, a] * jr2[i]
+            sa = S[i, a] * jr2
             for b in range(6):
                 M[a, b] += sa * S[i, b]
-    Xdd, ok = solve(M, rhs)
-    qdd = matvec(S, Xdd) + bias
-    T = np.empty(n)
+    ok = solve_into(M, rhs, Xdd, pw.lu)
     for i in range(n):
+        s = 0.0
+        for k in range(6):
+            s += S[i, k] * Xdd[k]
+        qdd = s + bias[i]
         # T = (τ − J β̈ − C_v β̇)/r with β = −q/r
-        T[i] = (tau[i] + J[i] * qdd[i] / r[i] + Cv[i] * qd[i] / r[i]) / r[i]
-    return Xdd, T, ok
+        T[i] = (tau[i] + J[i] * qdd / r[i] + Cv[i] * qd[i] / r[i]) / r[i]
+    return ok

@@ -30,10 +30,17 @@ def rotation_matrix(o):
     >>> np.round(R @ np.array([1.0, 0.0, 0.0]), 12).tolist()
     [0.0, 1.0, 0.0]
     """
+    R = np.empty((3, 3))
+    rotation_matrix_into(o, R)
+    return R
+
+
+@njit(cache=True, inline="always")
+def rotation_matrix_into(o, R):
+    """:func:`rotation_matrix` written into ``R``, shape (3, 3) (allocates nothing)."""
     cps, sps = np.cos(o[0]), np.sin(o[0])
     cth, sth = np.cos(o[1]), np.sin(o[1])
     cph, sph = np.cos(o[2]), np.sin(o[2])
-    R = np.empty((3, 3))
     R[0, 0] = cph * cth
     R[0, 1] = cph * sth * sps - sph * cps
     R[0, 2] = cph * sth * cps + sph * sps
@@ -43,7 +50,6 @@ def rotation_matrix(o):
     R[2, 0] = -sth
     R[2, 1] = cth * sps
     R[2, 2] = cth * cps
-    return R
 
 
 @njit(cache=True)
@@ -60,16 +66,25 @@ def euler_rate_matrix(o):
     ndarray, shape (3, 3)
         ``P = [[1, 0, -sθ], [0, cψ, sψ cθ], [0, -sψ, cψ cθ]]``; singular at θ = ±π/2.
     """
+    P = np.empty((3, 3))
+    euler_rate_matrix_into(o, P)
+    return P
+
+
+@njit(cache=True, inline="always")
+def euler_rate_matrix_into(o, P):
+    """:func:`euler_rate_matrix` written into ``P``, shape (3, 3) (allocates nothing)."""
     cps, sps = np.cos(o[0]), np.sin(o[0])
     cth, sth = np.cos(o[1]), np.sin(o[1])
-    P = np.zeros((3, 3))
     P[0, 0] = 1.0
+    P[0, 1] = 0.0
     P[0, 2] = -sth
+    P[1, 0] = 0.0
     P[1, 1] = cps
     P[1, 2] = sps * cth
+    P[2, 0] = 0.0
     P[2, 1] = -sps
     P[2, 2] = cps * cth
-    return P
 
 
 @njit(cache=True)
@@ -88,16 +103,64 @@ def euler_rate_matrix_dot(o, od):
     ndarray, shape (3, 3)
         ``dP/dt`` [1/s].
     """
+    Pd = np.empty((3, 3))
+    euler_rate_matrix_dot_into(o, od, Pd)
+    return Pd
+
+
+@njit(cache=True, inline="always")
+def euler_rate_matrix_dot_into(o, od, Pd):
+    """:func:`euler_rate_matrix_dot` written into ``Pd``, shape (3, 3) (allocates nothing)."""
     cps, sps = np.cos(o[0]), np.sin(o[0])
     cth, sth = np.cos(o[1]), np.sin(o[1])
     dps, dth = od[0], od[1]
-    Pd = np.zeros((3, 3))
+    Pd[0, 0] = 0.0
+    Pd[0, 1] = 0.0
     Pd[0, 2] = -cth * dth
+    Pd[1, 0] = 0.0
     Pd[1, 1] = -sps * dps
     Pd[1, 2] = cps * cth * dps - sps * sth * dth
+    Pd[2, 0] = 0.0
     Pd[2, 1] = -cps * dps
     Pd[2, 2] = -sps * cth * dps - cps * sth * dth
-    return Pd
+
+
+@njit(cache=True, inline="always")
+def pose_maps_into(o, od, R, P, Pd):
+    """``R``, ``P`` and ``Ṗ`` at the angles ``o`` and rates ``od`` at once (each sine and cosine
+    computed once; the entries are those of :func:`rotation_matrix_into`,
+    :func:`euler_rate_matrix_into` and :func:`euler_rate_matrix_dot_into`, bit for bit)."""
+    cps, sps = np.cos(o[0]), np.sin(o[0])
+    cth, sth = np.cos(o[1]), np.sin(o[1])
+    cph, sph = np.cos(o[2]), np.sin(o[2])
+    R[0, 0] = cph * cth
+    R[0, 1] = cph * sth * sps - sph * cps
+    R[0, 2] = cph * sth * cps + sph * sps
+    R[1, 0] = sph * cth
+    R[1, 1] = sph * sth * sps + cph * cps
+    R[1, 2] = sph * sth * cps - cph * sps
+    R[2, 0] = -sth
+    R[2, 1] = cth * sps
+    R[2, 2] = cth * cps
+    P[0, 0] = 1.0
+    P[0, 1] = 0.0
+    P[0, 2] = -sth
+    P[1, 0] = 0.0
+    P[1, 1] = cps
+    P[1, 2] = sps * cth
+    P[2, 0] = 0.0
+    P[2, 1] = -sps
+    P[2, 2] = cps * cth
+    dps, dth = od[0], od[1]
+    Pd[0, 0] = 0.0
+    Pd[0, 1] = 0.0
+    Pd[0, 2] = -cth * dth
+    Pd[1, 0] = 0.0
+    Pd[1, 1] = -sps * dps
+    Pd[1, 2] = cps * cth * dps - sps * sth * dth
+    Pd[2, 0] = 0.0
+    Pd[2, 1] = -cps * dps
+    Pd[2, 2] = -sps * cth * dps - cps * sth * dth
 
 
 @njit(cache=True)

@@ -124,11 +124,18 @@ def geometry_buffers(m, n):
 @njit(cache=True)
 def scene_geometry_into(X, t, anchors, attachments, obstacles, geometry):
     """:func:`scene_geometry` written into the buffers of a :class:`Geometry`."""
+    scene_geometry_rotated_into(X, rotation_matrix(X[3:6]), t, anchors, attachments, obstacles,
+                                geometry)  # fmt: skip
+
+
+@njit(cache=True)
+def scene_geometry_rotated_into(X, R, t, anchors, attachments, obstacles, geometry):
+    """:func:`scene_geometry_into` with the pose's rotation matrix ``R`` already computed (the
+    hot loop has it from the cable state)."""
     centers, velocities, tips = geometry.centers, geometry.velocities, geometry.tips
     tpar, dist = geometry.tpar, geometry.dist
     m = obstacles.radius.shape[0]
     n = anchors.shape[0]
-    R = rotation_matrix(X[3:6])
     for i in range(n):
         for k in range(3):
             tips[i, k] = (
