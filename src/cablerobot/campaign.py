@@ -16,10 +16,11 @@ from functools import cache
 
 import numpy as np
 
+from .batch import simulate_batch
 from .core.scene import clearances
 from .errors import CableRobotError
 from .obstacles import AvoidanceSettings, Obstacle, pack_obstacles
-from .parallel import pmap
+from .parallel import pmap, workers
 from .regulator import LQRSettings
 from .robot_file import load_robot
 from .scenario import Scenario
@@ -163,19 +164,51 @@ def outcome(result):
     }
 
 
-def run_case(args):
-    """Run one case ``(case, law)``; returns a plain dict."""
-    case, law = args
-    r = simulate(case_scenario(case, law), warn=False)
-    row = {"index": case.index, "moving": case.moving, "offset": case.offset, **outcome(r)}
-    row["success"] = bool(r.ok and not row["collided"] and row["final_error"] < 0.01)
+#: the fields of :func:`outcome`, the columns every campaign row carries
+OUTCOME_FIELDS = ("status", "min_ee_clearance", "min_cable_clearance", "collided",
+                  "first_collision", "final_error", "min_tension", "slack")  # fmt: skip
+
+
+def _row(case, o):
+    """A standard case's row from its outcome (a :func:`cablerobot.batch.simulate_batch` dict)."""
+    row = {"index": case.index, "moving": case.moving, "offset": case.offset}
+    row.update((k, o[k]) for k in OUTCOME_FIELDS)
+    row["success"] = bool(o["ok"] and not row["collided"] and row["final_error"] < 0.01)
     return row
 
 
+def run_cases(args):
+    """Run a chunk ``(cases, law)`` in one compiled batch; returns plain dicts, in order."""
+    cases, law = args
+    outcomes = simulate_batch([case_scenario(c, law) for c in cases])
+    return [_row(c, o) for c, o in zip(cases, outcomes, strict=True)]
+
+
+def run_case(args):
+    """Run one case ``(case, law)``; returns a plain dict."""
+    case, law = args
+    return run_cases(([case], law))[0]
+
+
+def chunks(items, n_workers):
+    """``items`` cut into consecutive chunks for a batch each: about four per worker, so that a
+    slow chunk does not hold the others up, and at most 50 runs each."""
+    size = max(1, min(50, -(-len(items) // (4 * max(1, n_workers)))))
+    return [items[i : i + size] for i in range(0, len(items), size)]
+
+
+def run_chunked(func, cases, law, n_workers=None, engine=None):
+    """``func((chunk, law))`` over chunks of ``cases`` on the engine; the rows, in case order."""
+    size = engine.n_workers if engine is not None else (n_workers or workers())
+    parts = pmap(func, [(c, law) for c in chunks(list(cases), size)], n_workers, engine=engine)
+    return [row for part in parts for row in part]
+
+
 def run_campaign(cases, law="guarded", n_workers=None, engine=None):
-    """Run every case on ``engine`` (default: this machine's cores, :mod:`cablerobot.engine`);
-    returns the list of per-case dicts, in case order."""
-    return pmap(run_case, [(c, law) for c in cases], n_workers, chunksize=4, engine=engine)
+    """Run every case on ``engine`` (default: this machine's cores, :mod:`cablerobot.engine`),
+    in compiled batches (:func:`cablerobot.batch.simulate_batch`); returns the list of per-case
+    dicts, in case order."""
+    return run_chunked(run_cases, cases, law, n_workers, engine)
 
 
 def summarize_campaign(results):

@@ -21,11 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .campaign import _icasbot, ends_clear, outcome
+from .batch import simulate_batch
+from .campaign import OUTCOME_FIELDS, _icasbot, ends_clear, run_chunked
 from .core.rotation import rotation_matrix
 from .errors import CableRobotError
 from .obstacles import AvoidanceSettings, Obstacle
-from .parallel import pmap
 from .regulator import LQRSettings
 from .scenario import Scenario
 from .simulation import simulate
@@ -179,26 +179,39 @@ def _valid(index, a, b, obs, sc, base, clear):
     return case if ends_clear(base, objects, a, b, clear) else None
 
 
-def run_case(args):
-    """Run one case ``(case, law)`` and its obstacle-free twin; returns a plain dict."""
-    case, law = args
-    sc = case_scenario(case, law)
-    r = simulate(sc, warn=False)
-    r0 = simulate(sc.with_changes(obstacles=()), warn=False)
+def _row(case, o, free):
+    """A hard case's row from its outcome and its obstacle-free twin's."""
     row = {
         "index": case.index,
         "moving": any(
             role != "cable" and (len(t) > 1 or any(v)) for _, t, _, v, role in case.obstacles
         ),
         "obstacles": len(case.obstacles),
-        **outcome(r),
-        "free_final_error": r0.summary["final_position_error_norm"],
     }
+    row.update((k, o[k]) for k in OUTCOME_FIELDS)
+    row["free_final_error"] = free["final_error"]
     ok = not row["collided"] and row["final_error"] <= row["free_final_error"] + 0.01
-    row["success"] = bool(r.ok and ok)
+    row["success"] = bool(o["ok"] and ok)
     return row
 
 
+def run_cases(args):
+    """Run a chunk ``(cases, law)`` and the cases' obstacle-free twins in compiled batches;
+    returns plain dicts, in order."""
+    cases, law = args
+    scs = [case_scenario(c, law) for c in cases]
+    outcomes = simulate_batch(scs + [sc.with_changes(obstacles=()) for sc in scs])
+    k = len(cases)
+    return [_row(c, outcomes[i], outcomes[k + i]) for i, c in enumerate(cases)]
+
+
+def run_case(args):
+    """Run one case ``(case, law)`` and its obstacle-free twin; returns a plain dict."""
+    case, law = args
+    return run_cases(([case], law))[0]
+
+
 def run_campaign(cases, law="guarded", n_workers=None, engine=None):
-    """Run every case on ``engine`` (default this machine's cores); per-case dicts in order."""
-    return pmap(run_case, [(c, law) for c in cases], n_workers, chunksize=2, engine=engine)
+    """Run every case on ``engine`` (default this machine's cores), in compiled batches;
+    per-case dicts in order."""
+    return run_chunked(run_cases, cases, law, n_workers, engine)

@@ -50,6 +50,11 @@ _STATUS = {
 }
 
 
+def status_name(status: int) -> str:
+    """The summary's status name (``"ok"``, ``"collision"``, …) of a core ``STATUS_*`` code."""
+    return _STATUS[status][0]
+
+
 @dataclass(frozen=True, eq=False)
 class Result:
     """Logged signals of one run, sampled every integration step.

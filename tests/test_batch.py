@@ -1,0 +1,109 @@
+"""The compiled batch runner: the same outcome as one run at a time, and its reductions."""
+
+import numpy as np
+import pytest
+from conftest import poses, rates
+from hypothesis import given
+
+import cablerobot as cr
+from cablerobot import campaign as camp
+from cablerobot.batch import simulate_batch
+from cablerobot.core import batch as core_batch
+from cablerobot.core.integrator import log_buffers
+from cablerobot.core.kinematics import cable_state_buffers, cable_state_into
+from cablerobot.errors import ConfigError
+from cablerobot.simulation import simulate
+
+
+def _reference(sc):
+    """What the campaign reported per run before batches: ``outcome`` of ``simulate``."""
+    r = simulate(sc, warn=False)
+    return {"ok": r.ok, **camp.outcome(r)}
+
+
+def test_a_batch_gives_each_runs_own_outcome(campaign_cases, campaign_results):
+    # a mixed batch: three standard cases and the standard campaign's failures (different
+    # stories: collisions or errors), one obstacle-free run and a motor-plant run (other
+    # core inputs: a separate compiled call each), in an order that interleaves them
+    failed = [r["index"] for r in campaign_results if not r["success"]][:2]
+    scs = [camp.case_scenario(campaign_cases[i]) for i in [0, *failed, 5]]
+    free = scs[0].with_changes(obstacles=(), name="free")
+    motor = scs[1].with_changes(plant="motor", name="motor")
+    batch = [scs[0], free, scs[1], motor, *scs[2:]]
+    rows = simulate_batch(batch)
+    for sc, row in zip(batch[:1] + batch[2:], rows[:1] + rows[2:], strict=True):
+        assert row == _reference(sc), sc.name
+    assert rows[1]["min_ee_clearance"] is None and rows[1]["collided"] is False
+    alone = simulate(free, warn=False).summary
+    assert rows[1]["final_error"] == alone["final_position_error_norm"]
+    assert rows[1]["min_tension"] == alone["min_tension"]
+
+
+def test_campaign_rows_do_not_depend_on_how_cases_are_chunked(campaign_cases, campaign_results):
+    some = campaign_cases[:7]
+    one_by_one = [camp.run_case((c, "guarded")) for c in some]
+    assert camp.run_cases((some, "guarded")) == one_by_one == campaign_results[:7]
+    assert [len(c) for c in camp.chunks(list(range(10)), 2)] == [2, 2, 2, 2, 2]
+    assert [len(c) for c in camp.chunks(list(range(1000)), 2)] == [50] * 20
+
+
+def test_a_digital_scenario_is_refused():
+    with pytest.raises(ConfigError, match=r"sec5-regulation.*digital"):
+        simulate_batch([cr.load_scenario("sec5-regulation")])
+
+
+def _logs_with(ee, cab, T):
+    k, m = ee.shape
+    n = cab.shape[2]
+    logs = log_buffers(k, n, m)
+    logs.ee_clearance[:] = ee
+    logs.cable_clearance[:] = cab
+    logs.T[:] = T
+    logs.X[:] = np.arange(k)[:, None] + np.arange(6)
+    return logs
+
+
+def test_the_reduction_names_the_first_contact_as_the_summary_does():
+    # 4 samples, 2 obstacles, 3 cables, worked by hand: the first contact is at sample 2,
+    # where the end-effector is clear and the least cable clearance is obstacle 2, cable 3
+    ee = np.array([[0.3, 0.2], [0.2, 0.1], [0.1, 0.05], [-0.2, 0.3]])
+    cab = np.full((4, 2, 3), 0.5)
+    cab[2, 1, 2] = -0.01
+    cab[2, 0, 1] = 0.0  # a touch too, but not the least
+    cab[3, 0, 0] = -0.3  # the run's least cable clearance, later
+    T = np.full((4, 3), 5.0)
+    T[1, 2] = -1.5
+    T[3, 0] = -9.0  # after k_end: not counted
+    out = core_batch.outcome_buffers(1)
+    core_batch.reduce_run(_logs_with(ee, cab, T), 2, out, 0)
+    assert out.first_collision[0] == 2
+    assert (out.collision_obstacle[0], out.collision_cable[0]) == (1, 2)
+    assert out.min_ee_clearance[0] == 0.05 and out.min_cable_clearance[0] == -0.01
+    assert out.min_tension[0] == -1.5
+    assert out.final_pose[0].tolist() == [2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
+    # the end-effector touching first wins over a cable at the same sample
+    ee[2, 0] = -0.001
+    out = core_batch.outcome_buffers(1)
+    core_batch.reduce_run(_logs_with(ee, cab, T), 3, out, 0)
+    assert (out.first_collision[0], out.collision_obstacle[0], out.collision_cable[0]) == (2, 0, -1)
+    assert out.min_cable_clearance[0] == -0.3 and out.min_tension[0] == -9.0
+
+
+def test_no_valid_sample_leaves_the_row_empty():
+    out = core_batch.outcome_buffers(1)
+    core_batch.reduce_run(_logs_with(np.ones((2, 1)), np.ones((2, 1, 6)), np.ones((2, 6))), -1,
+                          out, 0)  # fmt: skip
+    assert out.k_end[0] == -1 and np.isnan(out.final_pose[0]).all()
+    assert out.first_collision[0] == -1
+
+
+@given(poses(), rates())
+def test_the_jacobian_does_not_depend_on_skipping_the_bias(icasbot, X, Xd):
+    a, b = icasbot.anchors, icasbot.attachments
+    full, lean = cable_state_buffers(6), cable_state_buffers(6)
+    cable_state_into(X, Xd, a, b, full, True)
+    lean.bias[:] = 7.0
+    cable_state_into(X, Xd, a, b, lean, False)
+    for f in ("q", "S", "R", "P", "Pd"):
+        assert np.array_equal(getattr(full, f), getattr(lean, f)), f
+    assert (lean.bias == 7.0).all()  # left as it was
