@@ -31,10 +31,14 @@ def cli_runs(name="sec31-qz50", runs=2):
     with tempfile.TemporaryDirectory() as d:
         for _ in range(runs):
             t0 = time.perf_counter()
-            subprocess.run(
+            done = subprocess.run(
                 [sys.executable, "-m", "cablerobot", "simulate", name, "--out", d, "--no-figures"],
-                check=True, capture_output=True,
+                capture_output=True,
             )  # fmt: skip
+            # exit 1 is a completed run whose verdict fails (sec31-qz50's torque and accuracy
+            # limits, as in the paper); anything else did not run
+            if done.returncode not in (0, 1):
+                raise RuntimeError(done.stderr.decode())
             out.append(time.perf_counter() - t0)
     return out
 
