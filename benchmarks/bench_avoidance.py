@@ -3,7 +3,8 @@
 Run: ``python benchmarks/bench_avoidance.py``. Both runs are the 10 s Section 3.2 O1 case at
 1 ms; the avoidance run adds two more obstacles (one moving, one on a waypoint path), all three
 within reach of the end-effector or the cables during the motion. Median of repeated runs,
-measured in the same process.
+measured in the same process: first through ``simulate`` (the summaries of three obstacles'
+clearances included), then the compiled loop alone with the three runs alternating.
 """
 
 import statistics
@@ -11,6 +12,33 @@ import time
 
 import cablerobot as cr
 from cablerobot.obstacles import Obstacle
+
+
+def loop_only(scenario, avoidance):
+    """A call of the compiled loop alone for ``scenario`` (no summary, no verdict)."""
+    import numpy as np
+
+    from cablerobot.core import integrator
+
+    sc = scenario
+    args = (sc.start, np.zeros(6), sc.robot.model(sc.payload),
+            sc.robot.model(sc.model_payload, mass=sc.model_mass), sc.distribution(), sc.goal,
+            sc.regulator.gain(), sc.packed_obstacles(), sc.packed_avoidance(avoidance),
+            sc.loop())  # fmt: skip
+    return lambda: integrator.run_closed_loop(*args)
+
+
+def median_loop(runs, repeats=15):
+    """Median time of each zero-argument call in ``runs``, the calls alternating [s]."""
+    for run in runs:
+        run()
+    times = [[] for _ in runs]
+    for _ in range(repeats):
+        for run, ts in zip(runs, times, strict=True):
+            t0 = time.perf_counter()
+            run()
+            ts.append(time.perf_counter() - t0)
+    return [statistics.median(ts) for ts in times]
 
 
 def median_run(scenario, avoidance, repeats=15):
@@ -41,6 +69,15 @@ def main():
     print(f"3 obstacles monitored, avoidance off:   {1e6 * t_off / n:.2f} us/step")
     print(f"3 obstacles, avoidance on:              {1e6 * t_on / n:.2f} us/step "
           f"({t_on / t_plain - 1:+.0%} against the plain regulator)")  # fmt: skip
+    # the step itself: the compiled loop alone, the three runs alternating in one process
+    c_plain, c_off, c_on = median_loop(
+        [loop_only(plain, False), loop_only(three, False), loop_only(three, True)]
+    )
+    print(
+        f"compiled loop alone (alternating): plain {1e6 * c_plain / n:.2f}, monitored "
+        f"{1e6 * c_off / n:.2f}, avoidance on {1e6 * c_on / n:.2f} us/step "
+        f"({c_on / c_plain - 1:+.0%} against the plain regulator)"
+    )
 
 
 if __name__ == "__main__":

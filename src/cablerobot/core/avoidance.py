@@ -132,9 +132,13 @@ def main_signal_into(X, Xd, X_goal, K, u, u_main, ee_active, cable_active, setpo
     add_regulator_input(X, Xd, vec(X_goal), X_goal, K, 1.0, u_main)
     for k in range(6):
         u[k] = u_main[k]
-    ee_active[:] = 0.0
-    cable_active[:] = 0.0
-    setpoints[:] = np.nan
+    # explicit loops: in the hot loop numba's slice fills cost more than the work
+    for j in range(cable_active.shape[0]):
+        ee_active[j] = 0.0
+        for i in range(cable_active.shape[1]):
+            cable_active[j, i] = 0.0
+        for i in range(3):
+            setpoints[j, i] = np.nan
 
 
 @njit(cache=True, inline="always")
@@ -144,14 +148,16 @@ def any_near(X, centers, dists, avoid):
     RR = avoid.safety_radius
     for j in range(centers.shape[0]):
         d0, d1, d2 = centers[j, 0] - X[0], centers[j, 1] - X[1], centers[j, 2] - X[2]
-        if (avoid.ee_on and d0 * d0 + d1 * d1 + d2 * d2 < RR * RR) or (
-            avoid.cables_on and dists[j].min() < RR
-        ):
+        if avoid.ee_on and d0 * d0 + d1 * d1 + d2 * d2 < RR * RR:
             return True
+        if avoid.cables_on:
+            for i in range(dists.shape[1]):
+                if dists[j, i] < RR:
+                    return True
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geometry, work):
     """The avoidance law's part of :func:`avoidance_input_into`, once :func:`any_near` holds:
     ``work.u`` becomes the combined input; returns ``n_bound``."""

@@ -31,7 +31,7 @@ from .control import control_work, feedback_linearization_into, give_way
 from .dynamics import dynamics_work
 from .kinematics import cable_state_buffers, cable_state_into
 from .plant import plant_work
-from .scene import clearances_into, geometry_buffers, scene_geometry_rotated_into
+from .scene import clearances_of, geometry_buffers, scene_geometry_rotated_into
 from .step import PLANT_MOTOR, PLANT_TENSION, plant_response_into, rk4_step_into, rk4_work
 
 PLANT_KINDS = (PLANT_TENSION, PLANT_MOTOR)  #: a Loop's ``plant_kind`` (defined in .step)
@@ -53,26 +53,47 @@ PITCH_STOP = np.pi / 2 - 1e-3
 
 
 @njit(cache=True, inline="always")
-def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, ce, cc):
-    """Write row ``k`` of every log (``ce``, ``cc``: the clearances, shape (m,), (m, n)).
+def _row_into(log, k, x):
+    """``log[k] = x`` for a 1-D ``x``, as an explicit loop (numba's row assignment is slower)."""
+    for i in range(x.shape[0]):
+        log[k, i] = x[i]
 
-    Straight-line code on purpose: numba prunes the reference counts of the many arrays in
-    ``logs`` and ``work`` only within one basic block, and a branch here cost the step ~10 %.
+
+@njit(cache=True, inline="always")
+def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, ce, cc):
+    """Write row ``k`` of every log (``ce``, ``cc``: the clearances, shape (m,), (m, n);
+    ``work``: the avoidance law's :class:`~cablerobot.core.avoidance.AvoidWork`)."""
+    record_row(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work.ee_active,
+               work.cable_active, work.setpoints, ce, cc)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def record_row(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, ee_active, cable_active,
+               setpoints, ce, cc):  # fmt: skip
+    """:func:`record_sample` with the avoidance flags and set points passed as arrays.
+
+    Explicit loops and no structure beyond ``logs``: numba's row assignments and the
+    reference counts of a whole :class:`~cablerobot.core.avoidance.AvoidWork` cost the hot
+    loop about 150 ns per sample (measured on this function alone).
     """
-    logs.X[k] = X
-    logs.Xd[k] = Xd
-    logs.Xdd[k] = Xdd
-    logs.q[k] = q
-    logs.T[k] = T
-    logs.T_cmd[k] = Tc
-    logs.tau[k] = tau
-    logs.omega[k] = omega
+    _row_into(logs.X, k, X)
+    _row_into(logs.Xd, k, Xd)
+    _row_into(logs.Xdd, k, Xdd)
+    _row_into(logs.q, k, q)
+    _row_into(logs.T, k, T)
+    _row_into(logs.T_cmd, k, Tc)
+    _row_into(logs.tau, k, tau)
+    _row_into(logs.omega, k, omega)
     logs.wrench_residual[k] = residual
-    logs.ee_clearance[k] = ce
-    logs.cable_clearance[k] = cc
-    logs.ee_active[k] = work.ee_active
-    logs.cable_active[k] = work.cable_active
-    logs.setpoints[k] = work.setpoints
+    m, n = cc.shape
+    for j in range(m):
+        logs.ee_clearance[k, j] = ce[j]
+        logs.ee_active[k, j] = ee_active[j]
+        for i in range(n):
+            logs.cable_clearance[k, j, i] = cc[j, i]
+            logs.cable_active[k, j, i] = cable_active[j, i]
+        for i in range(3):
+            logs.setpoints[k, j, i] = setpoints[j, i]
 
 
 @njit(cache=True, inline="always")
@@ -99,7 +120,7 @@ def step_stop(ok, finite, pitch, pitch_before):
     return STATUS_OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def all_finite(x):
     for k in range(x.shape[0]):
         if not np.isfinite(x[k]):
@@ -276,8 +297,10 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
             else:
                 tau_log[i] = tau[i]
         if n_obs > 0:
-            clearances_into(X, geometry, obstacles.radius, avoid.ee_radius, ce, cc)
-        record_sample(logs, k, X, Xd, a, cs.q, T, Tc, tau_log, omega, residual, work, ce, cc)
+            clearances_of(X, geometry.centers, geometry.dist, obstacles.radius, avoid.ee_radius, ce,
+                          cc)  # fmt: skip
+        record_row(logs, k, X, Xd, a, cs.q, T, Tc, tau_log, omega, residual, work.ee_active,
+                   work.cable_active, work.setpoints, ce, cc)  # fmt: skip
         status = sample_stop(loop, n_obs, ce, cc, T)
         if status != STATUS_OK or k == n_steps:
             break

@@ -43,26 +43,36 @@ class Geometry(NamedTuple):
 @njit(cache=True)
 def obstacle_center_into(obstacles, j, t, c, v):
     """Write the centre [m] and velocity [m/s] of obstacle ``j`` at ``t`` into ``c`` and ``v``."""
-    wp_start, wp_t, wp_p = obstacles.wp_start, obstacles.wp_times, obstacles.wp_points
-    v_after = obstacles.velocity_after
+    c[0], c[1], c[2], v[0], v[1], v[2] = obstacle_motion(
+        obstacles.wp_start, obstacles.wp_times, obstacles.wp_points, obstacles.velocity_after, j, t
+    )
+
+
+@njit(cache=True, inline="always")
+def obstacle_motion(wp_start, wp_t, wp_p, v_after, j, t):
+    """Centre and velocity of obstacle ``j`` at ``t`` as six floats ``(c₀, c₁, c₂, v₀, v₁, v₂)``
+    from the waypoint arrays of :class:`Obstacles` (no array is made or passed whole: this
+    runs for every obstacle at every sample)."""
     a, b = wp_start[j], wp_start[j + 1]
     if t <= wp_t[a]:
-        for i in range(3):
-            c[i] = wp_p[a, i]
-            v[i] = v_after[j, i] if (b - a == 1 and t == wp_t[a]) else 0.0
-        return
+        moving = b - a == 1 and t == wp_t[a]
+        return (wp_p[a, 0], wp_p[a, 1], wp_p[a, 2],
+                v_after[j, 0] if moving else 0.0, v_after[j, 1] if moving else 0.0,
+                v_after[j, 2] if moving else 0.0)  # fmt: skip
     for k in range(a, b - 1):
         if t <= wp_t[k + 1]:
             h = wp_t[k + 1] - wp_t[k]
             s = (t - wp_t[k]) / h
-            for i in range(3):
-                c[i] = wp_p[k, i] + s * (wp_p[k + 1, i] - wp_p[k, i])
-                v[i] = (wp_p[k + 1, i] - wp_p[k, i]) / h
-            return
+            d0 = wp_p[k + 1, 0] - wp_p[k, 0]
+            d1 = wp_p[k + 1, 1] - wp_p[k, 1]
+            d2 = wp_p[k + 1, 2] - wp_p[k, 2]
+            return (wp_p[k, 0] + s * d0, wp_p[k, 1] + s * d1, wp_p[k, 2] + s * d2, d0 / h, d1 / h,
+                    d2 / h)  # fmt: skip
     dt = t - wp_t[b - 1]
-    for i in range(3):
-        c[i] = wp_p[b - 1, i] + dt * v_after[j, i]
-        v[i] = v_after[j, i]
+    e = b - 1
+    return (wp_p[e, 0] + dt * v_after[j, 0], wp_p[e, 1] + dt * v_after[j, 1],
+            wp_p[e, 2] + dt * v_after[j, 2], v_after[j, 0], v_after[j, 1],
+            v_after[j, 2])  # fmt: skip
 
 
 @njit(cache=True)
@@ -143,7 +153,10 @@ def scene_geometry_rotated_into(X, R, t, anchors, attachments, obstacles, geomet
                 + R[k, 2] * attachments[i, 2]
             )  # fmt: skip
     for j in range(m):
-        obstacle_center_into(obstacles, j, t, centers[j], velocities[j])
+        (centers[j, 0], centers[j, 1], centers[j, 2], velocities[j, 0], velocities[j, 1],
+         velocities[j, 2]) = obstacle_motion(obstacles.wp_start, obstacles.wp_times,
+                                             obstacles.wp_points, obstacles.velocity_after, j,
+                                             t)  # fmt: skip
         for i in range(n):
             d0 = tips[i, 0] - anchors[i, 0]
             d1 = tips[i, 1] - anchors[i, 1]
@@ -185,7 +198,12 @@ def scene_geometry(X, t, anchors, attachments, obstacles):
 @njit(cache=True)
 def clearances_into(X, geometry, radius, r_ee, ee, cab):
     """Signed clearances from a :class:`Geometry` written into ``ee`` (m,), ``cab`` (m, n)."""
-    centers, dist = geometry.centers, geometry.dist
+    clearances_of(X, geometry.centers, geometry.dist, radius, r_ee, ee, cab)
+
+
+@njit(cache=True, inline="always")
+def clearances_of(X, centers, dist, radius, r_ee, ee, cab):
+    """:func:`clearances_into` from the geometry's ``centers`` (m, 3) and ``dist`` (m, n)."""
     m, n = dist.shape
     for j in range(m):
         e0, e1, e2 = X[0] - centers[j, 0], X[1] - centers[j, 1], X[2] - centers[j, 2]
