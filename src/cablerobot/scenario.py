@@ -8,8 +8,9 @@ import numpy as np
 
 from .core import tension_distribution as td
 from .core.avoidance import AvoidSettings
-from .core.integrator import PLANT_MOTOR, PLANT_TENSION, Loop
+from .core.integrator import Loop
 from .core.scene import Obstacles, clearances
+from .core.step import PLANT_MOTOR, PLANT_TENSION
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import ConfigError, ControllerError, PoseError
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles

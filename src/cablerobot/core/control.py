@@ -14,6 +14,7 @@ from numba import njit
 from .dynamics import DynamicsWork, dynamics_work, generalized_force_into, solve_mass_matrix
 from .kinematics import cable_state
 from .linalg import lower_bounded_lsq, matvec, solve, solve_into
+from .motors import drum_motion_into, motor_torques_into
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
 from .tension_distribution import METHOD_EXACT, distribute
 
@@ -30,14 +31,16 @@ class ControlWork(NamedTuple):
     wrench: np.ndarray  #: (6,) −w, the wrench the cables must produce
     A: np.ndarray  #: (6, n) S_Jᵀ
     lu: np.ndarray  #: (6, 6) elimination scratch of the square solve
+    betad: np.ndarray  #: (n,) drum speeds [rad/s]
+    betadd: np.ndarray  #: (n,) drum accelerations the command asks for [rad/s²]
     dynamics: DynamicsWork  #: scratch of the model's dynamics
 
 
 @njit(cache=True)
 def control_work(n):
     """An uninitialised :class:`ControlWork` for ``n`` cables."""
-    return ControlWork(np.empty(6), np.empty(6), np.empty((6, n)), np.empty((6, 6)),
-                       dynamics_work())  # fmt: skip
+    return ControlWork(np.empty(6), np.empty(6), np.empty((6, n)), np.empty((6, 6)), np.empty(n),
+                       np.empty(n), dynamics_work())  # fmt: skip
 
 
 @njit(cache=True)
@@ -163,17 +166,9 @@ def feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, 
     else:
         T_d, residual, ok = distribute(A, wrench, model_hat.t_min, model_hat.t_max, dist)
         T[:] = T_d
-    J, Cv = model_hat.drum_inertia, model_hat.viscous
-    for i in range(n):
-        qd = 0.0
-        qdd = 0.0
-        for k in range(6):
-            qd += S[i, k] * Xd[k]
-            qdd += S[i, k] * v[k]
-        # Eq. (2): τ = r T + J β̈ + C_v β̇ with β̇ = −q̇/r, β̈ = −q̈/r
-        betad = -qd / r[i]
-        betadd = -(qdd + bias[i]) / r[i]
-        tau[i] = r[i] * T[i] + J[i] * betadd + Cv[i] * betad
+    # Eq. (2): τ = r T + J β̈ + C_v β̇ with β̇ = −q̇/r, β̈ = −q̈/r
+    drum_motion_into(S, Xd, v, bias, r, cw.betad, cw.betadd)
+    motor_torques_into(T, cw.betadd, cw.betad, r, model_hat.drum_inertia, model_hat.viscous, tau)
     return ok, residual
 
 

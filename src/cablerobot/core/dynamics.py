@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from .kinematics import cable_state
-from .linalg import solve, solve_into
+from .linalg import mv3, solve, solve_into
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
 
 
@@ -91,19 +91,13 @@ def coriolis(X, Xd, inertia):
 def coriolis_into(Xd, inertia, P, Pd, C):
     """:func:`coriolis` written into ``C``, shape (6,), from ``P`` and ``Ṗ`` at the pose."""
     o0, o1, o2 = Xd[3], Xd[4], Xd[5]
-    w0 = P[0, 0] * o0 + P[0, 1] * o1 + P[0, 2] * o2
-    w1 = P[1, 0] * o0 + P[1, 1] * o1 + P[1, 2] * o2
-    w2 = P[2, 0] * o0 + P[2, 1] * o1 + P[2, 2] * o2
-    a0 = Pd[0, 0] * o0 + Pd[0, 1] * o1 + Pd[0, 2] * o2
-    a1 = Pd[1, 0] * o0 + Pd[1, 1] * o1 + Pd[1, 2] * o2
-    a2 = Pd[2, 0] * o0 + Pd[2, 1] * o1 + Pd[2, 2] * o2
-    I = inertia  # noqa: E741
-    Iw0 = I[0, 0] * w0 + I[0, 1] * w1 + I[0, 2] * w2
-    Iw1 = I[1, 0] * w0 + I[1, 1] * w1 + I[1, 2] * w2
-    Iw2 = I[2, 0] * w0 + I[2, 1] * w1 + I[2, 2] * w2
-    g0 = (I[0, 0] * a0 + I[0, 1] * a1 + I[0, 2] * a2) + (w1 * Iw2 - w2 * Iw1)
-    g1 = (I[1, 0] * a0 + I[1, 1] * a1 + I[1, 2] * a2) + (w2 * Iw0 - w0 * Iw2)
-    g2 = (I[2, 0] * a0 + I[2, 1] * a1 + I[2, 2] * a2) + (w0 * Iw1 - w1 * Iw0)
+    w0, w1, w2 = mv3(P, o0, o1, o2)
+    a0, a1, a2 = mv3(Pd, o0, o1, o2)
+    Iw0, Iw1, Iw2 = mv3(inertia, w0, w1, w2)
+    Ia0, Ia1, Ia2 = mv3(inertia, a0, a1, a2)
+    g0 = Ia0 + (w1 * Iw2 - w2 * Iw1)
+    g1 = Ia1 + (w2 * Iw0 - w0 * Iw2)
+    g2 = Ia2 + (w0 * Iw1 - w1 * Iw0)
     for k in range(3):
         C[k] = 0.0
         C[3 + k] = P[0, k] * g0 + P[1, k] * g1 + P[2, k] * g2

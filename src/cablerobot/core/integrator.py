@@ -30,11 +30,10 @@ from .avoidance import (
 from .control import control_work, feedback_linearization_into, give_way
 from .dynamics import dynamics_work
 from .kinematics import cable_state_buffers, cable_state_into
+from .motors import drum_motion_into, motor_torques_into
 from .plant import plant_work
 from .scene import clearances_of, geometry_buffers, scene_geometry_rotated_into
-from .step import PLANT_MOTOR, PLANT_TENSION, plant_response_into, rk4_step_into, rk4_work
-
-PLANT_KINDS = (PLANT_TENSION, PLANT_MOTOR)  #: a Loop's ``plant_kind`` (defined in .step)
+from .step import PLANT_TENSION, plant_response_into, rk4_step_into, rk4_work
 
 #: status codes returned by :func:`run_closed_loop`
 STATUS_OK = 0
@@ -134,7 +133,7 @@ class Loop(NamedTuple):
     n_steps: int  #: number of integration steps
     dt: float  #: integration step [s]
     ctrl_every: int  #: controller period in integration steps (1: a new command every step)
-    plant_kind: int  #: PLANT_TENSION or PLANT_MOTOR
+    plant_kind: int  #: PLANT_TENSION or PLANT_MOTOR (:mod:`cablerobot.core.step`)
     stop_on_slack: bool  #: stop at the first sample with a negative plant tension
     stop_on_collision: bool  #: stop at the first sample with a clearance ≤ 0
 
@@ -235,6 +234,7 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
     tau = np.zeros(n)  # commanded torques, held between control steps [N·m]
     tau_log = np.empty(n)  # logged torques, Eq. (2) with the actual drum motion [N·m]
     omega = np.empty(n)  # drum speeds [rad/s]
+    betadd = np.empty(n)  # drum accelerations [rad/s²]
     r, J, Cv = plant.drum_radius, plant.drum_inertia, plant.viscous
     X = X0.copy()
     Xd = Xd0.copy()
@@ -282,19 +282,12 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
             # nothing computed at this sample is trustworthy: the logs end one row earlier
             k -= 1
             break
-        S, bias = cs.S, cs.bias
-        for i in range(n):
-            qd = 0.0
-            qdd = 0.0
-            for c in range(6):
-                qd += S[i, c] * Xd[c]
-                qdd += S[i, c] * a[c]
-            omega[i] = -qd / r[i]
-            if plant_kind == PLANT_TENSION:
-                # Eq. (2) with the drum motion that the tensions actually produce
-                betadd = -(qdd + bias[i]) / r[i]
-                tau_log[i] = r[i] * T[i] + J[i] * betadd + Cv[i] * omega[i]
-            else:
+        drum_motion_into(cs.S, Xd, a, cs.bias, r, omega, betadd)
+        if plant_kind == PLANT_TENSION:
+            # Eq. (2) with the drum motion that the tensions actually produce
+            motor_torques_into(T, betadd, omega, r, J, Cv, tau_log)
+        else:
+            for i in range(n):
                 tau_log[i] = tau[i]
         if n_obs > 0:
             clearances_of(X, geometry.centers, geometry.dist, obstacles.radius, avoid.ee_radius, ce,

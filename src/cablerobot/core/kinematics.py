@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .linalg import cross, matvec, rmatvec
+from .linalg import cross, matvec, mv3, rmatvec
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot, pose_maps_into, rotation_matrix
 
 
@@ -126,24 +126,14 @@ def cable_state_into(X, Xd, anchors, attachments, cs, with_bias):
     pose_maps_into(o, od, R, P, Pd)
     q, S, bias = cs.q, cs.S, cs.bias
     # body angular velocity ω_b = P ȯ, its rate at Ẍ = 0, and both in the world frame
-    wb0 = P[0, 0] * od[0] + P[0, 1] * od[1] + P[0, 2] * od[2]
-    wb1 = P[1, 0] * od[0] + P[1, 1] * od[1] + P[1, 2] * od[2]
-    wb2 = P[2, 0] * od[0] + P[2, 1] * od[1] + P[2, 2] * od[2]
-    wbd0 = Pd[0, 0] * od[0] + Pd[0, 1] * od[1] + Pd[0, 2] * od[2]
-    wbd1 = Pd[1, 0] * od[0] + Pd[1, 1] * od[1] + Pd[1, 2] * od[2]
-    wbd2 = Pd[2, 0] * od[0] + Pd[2, 1] * od[1] + Pd[2, 2] * od[2]
-    ww0 = R[0, 0] * wb0 + R[0, 1] * wb1 + R[0, 2] * wb2
-    ww1 = R[1, 0] * wb0 + R[1, 1] * wb1 + R[1, 2] * wb2
-    ww2 = R[2, 0] * wb0 + R[2, 1] * wb1 + R[2, 2] * wb2
-    wwd0 = R[0, 0] * wbd0 + R[0, 1] * wbd1 + R[0, 2] * wbd2
-    wwd1 = R[1, 0] * wbd0 + R[1, 1] * wbd1 + R[1, 2] * wbd2
-    wwd2 = R[2, 0] * wbd0 + R[2, 1] * wbd1 + R[2, 2] * wbd2
+    wb0, wb1, wb2 = mv3(P, od[0], od[1], od[2])
+    wbd0, wbd1, wbd2 = mv3(Pd, od[0], od[1], od[2])
+    ww0, ww1, ww2 = mv3(R, wb0, wb1, wb2)
+    wwd0, wwd1, wwd2 = mv3(R, wbd0, wbd1, wbd2)
     n = anchors.shape[0]
     for i in range(n):
         b = attachments[i]
-        rb0 = R[0, 0] * b[0] + R[0, 1] * b[1] + R[0, 2] * b[2]
-        rb1 = R[1, 0] * b[0] + R[1, 1] * b[1] + R[1, 2] * b[2]
-        rb2 = R[2, 0] * b[0] + R[2, 1] * b[1] + R[2, 2] * b[2]
+        rb0, rb1, rb2 = mv3(R, b[0], b[1], b[2])
         l0 = X[0] + rb0 - anchors[i, 0]
         l1 = X[1] + rb1 - anchors[i, 1]
         l2 = X[2] + rb2 - anchors[i, 2]

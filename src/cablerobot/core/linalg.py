@@ -103,6 +103,14 @@ def rmatvec(A, x):
 
 
 @njit(cache=True, inline="always")
+def mv3(A, x0, x1, x2):
+    """``A @ [x0, x1, x2]`` for a 3×3 ``A``, as three floats (nothing allocated)."""
+    return (A[0, 0] * x0 + A[0, 1] * x1 + A[0, 2] * x2,
+            A[1, 0] * x0 + A[1, 1] * x1 + A[1, 2] * x2,
+            A[2, 0] * x0 + A[2, 1] * x1 + A[2, 2] * x2)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
 def cross(a, b):
     """Cross product of two 3-vectors."""
     c = np.empty(3)

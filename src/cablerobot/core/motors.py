@@ -28,6 +28,27 @@ def motor_torques(T, betadd, betad, drum_radius, drum_inertia, viscous):
     return drum_radius * T + drum_inertia * betadd + viscous * betad
 
 
+@njit(cache=True, inline="always")
+def drum_motion_into(S, Xd, Xdd, bias, drum_radius, betad, betadd):
+    """Drum speeds ``β̇ = −S_J Ẋ / r`` and accelerations ``β̈ = −(S_J Ẍ + Ṡ_J Ẋ) / r`` of
+    inextensible cables, into ``betad`` and ``betadd`` (shape (n,); ``bias`` is ``Ṡ_J Ẋ``)."""
+    for i in range(S.shape[0]):
+        qd = 0.0
+        qdd = 0.0
+        for k in range(6):
+            qd += S[i, k] * Xd[k]
+            qdd += S[i, k] * Xdd[k]
+        betad[i] = -qd / drum_radius[i]
+        betadd[i] = -(qdd + bias[i]) / drum_radius[i]
+
+
+@njit(cache=True, inline="always")
+def motor_torques_into(T, betadd, betad, drum_radius, drum_inertia, viscous, tau):
+    """:func:`motor_torques` into ``tau``, Eq. (2) (allocates nothing)."""
+    for i in range(T.shape[0]):
+        tau[i] = drum_radius[i] * T[i] + drum_inertia[i] * betadd[i] + viscous[i] * betad[i]
+
+
 @njit(cache=True)
 def torque_envelope(omega, stall_torque, no_load_speed):
     """Torque limits of the DC-motor torque–speed line.

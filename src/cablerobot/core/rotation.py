@@ -38,9 +38,13 @@ def rotation_matrix(o):
 @njit(cache=True, inline="always")
 def rotation_matrix_into(o, R):
     """:func:`rotation_matrix` written into ``R``, shape (3, 3) (allocates nothing)."""
-    cps, sps = np.cos(o[0]), np.sin(o[0])
-    cth, sth = np.cos(o[1]), np.sin(o[1])
-    cph, sph = np.cos(o[2]), np.sin(o[2])
+    _rotation_entries(np.cos(o[0]), np.sin(o[0]), np.cos(o[1]), np.sin(o[1]), np.cos(o[2]),
+                      np.sin(o[2]), R)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _rotation_entries(cps, sps, cth, sth, cph, sph, R):
+    """``R`` from the cosines and sines of ψ, θ, φ."""
     R[0, 0] = cph * cth
     R[0, 1] = cph * sth * sps - sph * cps
     R[0, 2] = cph * sth * cps + sph * sps
@@ -74,8 +78,12 @@ def euler_rate_matrix(o):
 @njit(cache=True, inline="always")
 def euler_rate_matrix_into(o, P):
     """:func:`euler_rate_matrix` written into ``P``, shape (3, 3) (allocates nothing)."""
-    cps, sps = np.cos(o[0]), np.sin(o[0])
-    cth, sth = np.cos(o[1]), np.sin(o[1])
+    _rate_entries(np.cos(o[0]), np.sin(o[0]), np.cos(o[1]), np.sin(o[1]), P)
+
+
+@njit(cache=True, inline="always")
+def _rate_entries(cps, sps, cth, sth, P):
+    """``P`` from the cosines and sines of ψ and θ."""
     P[0, 0] = 1.0
     P[0, 1] = 0.0
     P[0, 2] = -sth
@@ -111,9 +119,12 @@ def euler_rate_matrix_dot(o, od):
 @njit(cache=True, inline="always")
 def euler_rate_matrix_dot_into(o, od, Pd):
     """:func:`euler_rate_matrix_dot` written into ``Pd``, shape (3, 3) (allocates nothing)."""
-    cps, sps = np.cos(o[0]), np.sin(o[0])
-    cth, sth = np.cos(o[1]), np.sin(o[1])
-    dps, dth = od[0], od[1]
+    _rate_dot_entries(np.cos(o[0]), np.sin(o[0]), np.cos(o[1]), np.sin(o[1]), od[0], od[1], Pd)
+
+
+@njit(cache=True, inline="always")
+def _rate_dot_entries(cps, sps, cth, sth, dps, dth, Pd):
+    """``Ṗ`` from the cosines and sines of ψ and θ and the rates ψ̇, θ̇."""
     Pd[0, 0] = 0.0
     Pd[0, 1] = 0.0
     Pd[0, 2] = -cth * dth
@@ -132,35 +143,9 @@ def pose_maps_into(o, od, R, P, Pd):
     :func:`euler_rate_matrix_into` and :func:`euler_rate_matrix_dot_into`, bit for bit)."""
     cps, sps = np.cos(o[0]), np.sin(o[0])
     cth, sth = np.cos(o[1]), np.sin(o[1])
-    cph, sph = np.cos(o[2]), np.sin(o[2])
-    R[0, 0] = cph * cth
-    R[0, 1] = cph * sth * sps - sph * cps
-    R[0, 2] = cph * sth * cps + sph * sps
-    R[1, 0] = sph * cth
-    R[1, 1] = sph * sth * sps + cph * cps
-    R[1, 2] = sph * sth * cps - cph * sps
-    R[2, 0] = -sth
-    R[2, 1] = cth * sps
-    R[2, 2] = cth * cps
-    P[0, 0] = 1.0
-    P[0, 1] = 0.0
-    P[0, 2] = -sth
-    P[1, 0] = 0.0
-    P[1, 1] = cps
-    P[1, 2] = sps * cth
-    P[2, 0] = 0.0
-    P[2, 1] = -sps
-    P[2, 2] = cps * cth
-    dps, dth = od[0], od[1]
-    Pd[0, 0] = 0.0
-    Pd[0, 1] = 0.0
-    Pd[0, 2] = -cth * dth
-    Pd[1, 0] = 0.0
-    Pd[1, 1] = -sps * dps
-    Pd[1, 2] = cps * cth * dps - sps * sth * dth
-    Pd[2, 0] = 0.0
-    Pd[2, 1] = -cps * dps
-    Pd[2, 2] = -sps * cth * dps - cps * sth * dth
+    _rotation_entries(cps, sps, cth, sth, np.cos(o[2]), np.sin(o[2]), R)
+    _rate_entries(cps, sps, cth, sth, P)
+    _rate_dot_entries(cps, sps, cth, sth, od[0], od[1], Pd)
 
 
 @njit(cache=True)
