@@ -1,11 +1,12 @@
 """Per-step cost of this tree's closed loop against a git revision's, in one process.
 
-Run: ``python benchmarks/bench_interleaved.py REV [--rounds N]``. The revision's package is
-copied under another name (``cablerobot_rev``: the package imports itself only relatively), so
-both compiled loops live in one process and their runs alternate call by call; machine load
-then falls on both alike. Prints the median and the minimum per-step time of the Section 3.1
-regulator (no obstacles) and of the Section 3.2 O1 case with three obstacles and avoidance on,
-and the ratios this tree / REV. The loop is timed through ``simulate`` (what a user calls).
+Run: ``python benchmarks/bench_interleaved.py REV [--rounds N] [--keep DIR]``. The
+revision's package is copied under another name (``cablerobot_rev``: the package imports itself
+only relatively), so both compiled loops live in one process and their runs alternate call by
+call; machine load then falls on both alike. Prints the median and the minimum per-step time of
+the Section 3.1 regulator (no obstacles) and of the Section 3.2 O1 case with three obstacles and
+avoidance on, and the ratios this tree / REV. The loop is timed through ``simulate`` (what a
+user calls). ``--keep DIR`` keeps the copy and its compile cache for the next comparison.
 """
 
 import argparse
@@ -42,14 +43,22 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("rev")
     p.add_argument("--rounds", type=int, default=30)
+    p.add_argument(
+        "--keep",
+        metavar="DIR",
+        help="keep the revision's copy (and its compile cache) in DIR for later runs",
+    )
     args = p.parse_args(argv)
     warnings.simplefilter("ignore")
-    with tempfile.TemporaryDirectory() as d:
-        d = Path(d)
-        subprocess.run(["git", "-C", str(HERE), "archive", "--format=tar", "-o",
-                        str(d / "rev.tar"), args.rev, "src/cablerobot"], check=True)  # fmt: skip
-        shutil.unpack_archive(d / "rev.tar", d / "x")
-        shutil.move(str(d / "x" / "src" / "cablerobot"), str(d / "cablerobot_rev"))
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(args.keep or tmp)
+        if not (d / "cablerobot_rev").is_dir():
+            d.mkdir(parents=True, exist_ok=True)
+            tar = d / "rev.tar"
+            git = ["git", "-C", str(HERE), "archive", "--format=tar", "-o", str(tar)]
+            subprocess.run([*git, args.rev, "src/cablerobot"], check=True)
+            shutil.unpack_archive(d / "rev.tar", d / "x")
+            shutil.move(str(d / "x" / "src" / "cablerobot"), str(d / "cablerobot_rev"))
         sys.path.insert(0, str(d))
         sys.path.insert(0, str(HERE / "src"))
         trees = {"this tree": importlib.import_module("cablerobot"),

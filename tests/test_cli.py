@@ -123,9 +123,9 @@ def test_optimize_honours_the_search_options(tmp_path, capsys):
 
 def test_a_cold_cache_gets_a_one_line_notice(monkeypatch, tmp_path, capsys):
     import cablerobot.cli as cli
-    from cablerobot.core.integrator import run_closed_loop
+    from cablerobot.core.integrator import run_closed_loop_into
 
-    cache_file = run_closed_loop._cache._cache_file
+    cache_file = run_closed_loop_into._cache._cache_file
     monkeypatch.setattr(cache_file, "_index_path", str(tmp_path / "missing.nbi"))
     cli._compile_notice()
     err = capsys.readouterr().err

@@ -491,9 +491,9 @@ def build_parser():
 def _compile_notice():
     """One line on standard error when the compiled core is not in numba's cache yet."""
     try:
-        from .core.integrator import run_closed_loop
+        from .core.integrator import run_closed_loop_into
 
-        cached = Path(run_closed_loop._cache._cache_file._index_path).exists()
+        cached = Path(run_closed_loop_into._cache._cache_file._index_path).exists()
     except Exception:
         return
     if not cached:

@@ -157,7 +157,7 @@ def any_near(X, centers, dists, avoid):
     return False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geometry, work):
     """The avoidance law's part of :func:`avoidance_input_into`, once :func:`any_near` holds:
     ``work.u`` becomes the combined input; returns ``n_bound``."""

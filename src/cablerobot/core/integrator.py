@@ -167,7 +167,6 @@ def log_buffers(n_rows, n, m):
                 np.full((n_rows, m, 3), np.nan), np.zeros(n_rows))  # fmt: skip
 
 
-@njit(cache=True)
 def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop):
     """Simulate the regulated robot from ``(X0, Ẋ0)`` for ``loop.n_steps`` steps.
 
