@@ -4,9 +4,12 @@ Run: ``python benchmarks/bench_avoidance.py``. Both runs are the 10 s Section 3.
 1 ms; the avoidance run adds two more obstacles (one moving, one on a waypoint path), all three
 within reach of the end-effector or the cables during the motion. Median of repeated runs,
 measured in the same process: first through ``simulate`` (the summaries of three obstacles'
-clearances included), then the compiled loop alone with the three runs alternating.
+clearances included), then the compiled loop alone with the runs alternating: plain, three
+obstacles monitored, avoidance on (the scenario's guarded law), and the barrier-function filter
+over it (``law = "cbf"``).
 """
 
+import dataclasses
 import statistics
 import time
 
@@ -69,14 +72,17 @@ def main():
     print(f"3 obstacles monitored, avoidance off:   {1e6 * t_off / n:.2f} us/step")
     print(f"3 obstacles, avoidance on:              {1e6 * t_on / n:.2f} us/step "
           f"({t_on / t_plain - 1:+.0%} against the plain regulator)")  # fmt: skip
-    # the step itself: the compiled loop alone, the three runs alternating in one process
-    c_plain, c_off, c_on = median_loop(
-        [loop_only(plain, False), loop_only(three, False), loop_only(three, True)]
-    )
+    # the step itself: the compiled loop alone, the runs alternating in one process
+    cbf = three.with_changes(avoidance=dataclasses.replace(three.avoidance, law="cbf"))
+    c_plain, c_off, c_on, c_cbf = median_loop(
+        [loop_only(plain, False), loop_only(three, False), loop_only(three, True),
+         loop_only(cbf, True)]
+    )  # fmt: skip
     print(
         f"compiled loop alone (alternating): plain {1e6 * c_plain / n:.2f}, monitored "
         f"{1e6 * c_off / n:.2f}, avoidance on {1e6 * c_on / n:.2f} us/step "
-        f"({c_on / c_plain - 1:+.0%} against the plain regulator)"
+        f"({c_on / c_plain - 1:+.0%} against the plain regulator), barrier filter "
+        f"{1e6 * c_cbf / n:.2f} us/step ({c_cbf / c_plain - 1:+.0%})"
     )
 
 

@@ -155,7 +155,7 @@ def build_parser(commands):
     s.add_argument("--seed", type=int, help="random seed (default 20261213, hard 20261214)")
     s.add_argument("--save-failures", metavar="DIR",
                    help="write each failed case as a scenario file that reproduces it")  # fmt: skip
-    s.add_argument("--law", choices=["guarded", "paper"], default="guarded")
+    s.add_argument("--law", choices=["guarded", "paper", "cbf"], default="guarded")
     _add_engine_options(s)
     s.add_argument("--out", help="write the summary, the seed, the law, every case and every "
                    "case's outcome as JSON to this file")  # fmt: skip

@@ -4,7 +4,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .core.avoidance import LAW_GUARDED, LAW_PAPER, AvoidSettings
+from .core.avoidance import LAW_CBF, LAW_GUARDED, LAW_PAPER, AvoidSettings
 from .core.scene import Obstacles
 from .errors import ConfigError
 from .regulator import LQRSettings
@@ -90,8 +90,13 @@ def pack_obstacles(obstacles):
     )
 
 
+#: the guarded law's standoff margin, by default [m]
+GUARDED_MARGIN = 0.03
+#: the same under the barrier filter, by default [m] (chosen on hard-campaign seeds 4 and 5)
+CBF_NOMINAL_MARGIN = 0.015
+
 #: avoidance laws by name, as the core's codes
-LAWS = {"paper": LAW_PAPER, "guarded": LAW_GUARDED}
+LAWS = {"paper": LAW_PAPER, "guarded": LAW_GUARDED, "cbf": LAW_CBF}
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,14 +121,18 @@ class AvoidanceSettings:
         anchor the ``1/t`` lever would demand an unbounded end-effector shift.
     d_floor : float
         Floor on the distance in Eq. (17)'s ``√(d_ie / 4 d_oe)`` [m], which keeps ``k_o`` bounded.
-    law : {"guarded", "paper"}
+    law : {"guarded", "paper", "cbf"}
         ``"paper"``: Eq. (8)–(17) as the notes read them. ``"guarded"``: the same signals, with a
         goal-side tangent, acting only while the obstacle is ahead or closing, temporary set
         points kept ``margin`` outside the obstacle, and no cable term where the end-effector is
-        the nearer part (see :mod:`cablerobot.core.avoidance_guarded`).
-    margin : float
+        the nearer part (see :mod:`cablerobot.core.avoidance_guarded`). ``"cbf"``: the guarded
+        law's command filtered by a control-barrier-function QP that keeps every end-effector
+        and cable clearance and the tension floor (:mod:`cablerobot.core.avoidance_cbf`).
+    margin : float, optional
         Clearance at which the guarded law holds its temporary set points, and its standoff
-        from every obstacle for the end-effector sphere and the cables [m].
+        from every obstacle for the end-effector sphere and the cables [m]. Default
+        ``GUARDED_MARGIN`` (3 cm); under ``law = "cbf"`` ``CBF_NOMINAL_MARGIN`` (1.5 cm), since
+        the barriers keep the clearance and a wide standoff only holds the robot off its goal.
     brake_limit : float
         Largest braking (and standoff-wall) acceleration the guarded law commands [m/s²]; the
         wall inside the standoff has stiffness ``brake_limit / margin``.
@@ -134,6 +143,16 @@ class AvoidanceSettings:
     alpha_cap : float, optional
         Paper's law only: the largest offset ``α(d)`` of a temporary set point [m] (None: as
         printed, uncapped; the guarded law always caps it at ``RR``).
+    barrier_rate : float
+        Barrier filter only: ``k`` of the barrier condition ``ḧ + 2kḣ + k²h ≥ 0`` [1/s]; a
+        clearance may close no faster than a critically damped decay of this rate.
+    barrier_margin : float
+        Barrier filter only: ``δ``, the clearance every barrier keeps, beyond the obstacle's
+        radius (and the end-effector sphere's) [m].
+    barrier_accel_error : float
+        Barrier filter only: the pose-acceleration error of the controller's model it is
+        robust to [m/s²] (an unknown load ``Δm`` on a platform of mass ``m`` gives about
+        ``g Δm / (m + Δm)``).
     """
 
     safety_radius: float
@@ -145,10 +164,13 @@ class AvoidanceSettings:
     t_min: float = 0.05
     d_floor: float = 0.01
     law: str = "guarded"
-    margin: float = 0.03
+    margin: float | None = None
     brake_limit: float = 10.0
     tension_floor: float = 1.0
     alpha_cap: float | None = None
+    barrier_rate: float = 8.0
+    barrier_margin: float = 0.005
+    barrier_accel_error: float = 1.0
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -161,9 +183,16 @@ class AvoidanceSettings:
             raise ConfigError(f"t_min: must lie in (0, 1], got {t_min}")
         set_("t_min", t_min)
         set_("d_floor", as_float(self.d_floor, "d_floor", positive=True))
-        set_("margin", as_float(self.margin, "margin", nonnegative=True))
+        margin = self.margin
+        if margin is None:  # the barriers keep the clearance: the nominal law may pass closer
+            margin = CBF_NOMINAL_MARGIN if self.law == "cbf" else GUARDED_MARGIN
+        set_("margin", as_float(margin, "margin", nonnegative=True))
         set_("brake_limit", as_float(self.brake_limit, "brake_limit", positive=True))
         set_("tension_floor", as_float(self.tension_floor, "tension_floor"))
+        set_("barrier_rate", as_float(self.barrier_rate, "barrier_rate", positive=True))
+        set_("barrier_margin", as_float(self.barrier_margin, "barrier_margin", nonnegative=True))
+        d_max = as_float(self.barrier_accel_error, "barrier_accel_error", nonnegative=True)
+        set_("barrier_accel_error", d_max)
         if self.alpha_cap is not None:
             set_("alpha_cap", as_float(self.alpha_cap, "alpha_cap", positive=True))
         if self.law not in LAWS:
@@ -191,6 +220,9 @@ class AvoidanceSettings:
             brake_limit=self.brake_limit,
             tension_floor=self.tension_floor,
             alpha_cap=np.inf if self.alpha_cap is None else self.alpha_cap,
+            barrier_rate=self.barrier_rate,
+            barrier_margin=self.barrier_margin,
+            barrier_accel_error=self.barrier_accel_error,
         )
 
 
@@ -211,4 +243,7 @@ def no_avoidance(ee_radius):
         brake_limit=1.0,
         tension_floor=0.0,
         alpha_cap=np.inf,
+        barrier_rate=1.0,
+        barrier_margin=0.0,
+        barrier_accel_error=0.0,
     )

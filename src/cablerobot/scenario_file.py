@@ -185,7 +185,8 @@ def _avoidance(top):
     t.only(
         "enabled", "safety_radius", "alpha", "alpha_cable", "q_pos", "q_vel", "r",
         "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
-        "tension_floor", "alpha_cap",
+        "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
+        "barrier_accel_error",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -198,11 +199,14 @@ def _avoidance(top):
             cables=t.boolean("cables", True),
             t_min=t.get("t_min", 0.05),
             d_floor=t.get("d_floor", 0.01),
-            law=t.string("law", "guarded", choices={"guarded", "paper"}),
-            margin=t.get("margin", 0.03),
+            law=t.string("law", "guarded", choices={"guarded", "paper", "cbf"}),
+            margin=t.get("margin", None),
             brake_limit=t.get("brake_limit", 10.0),
             tension_floor=t.get("tension_floor", 1.0),
             alpha_cap=t.get("alpha_cap", None),
+            barrier_rate=t.get("barrier_rate", 8.0),
+            barrier_margin=t.get("barrier_margin", 0.005),
+            barrier_accel_error=t.get("barrier_accel_error", 1.0),
         )
     except ConfigError as exc:
         raise t.wrap(exc) from exc

@@ -73,7 +73,7 @@ plant = "tension"                      # or "motor"
 # safety_radius = 0.2
 # alpha = 1.0
 # q_pos = 10.0
-# law = "guarded"                      # or "paper"
+# law = "guarded"                      # or "paper", or "cbf" (barrier-function filter)
 """
 
 TEMPLATES = {"robot": ROBOT, "scenario": SCENARIO}

@@ -3,10 +3,11 @@
 The obstacles and their geometry are in :mod:`cablerobot.core.scene`; the two laws that share
 Eq. (8)–(17) in :mod:`cablerobot.core.avoidance_paper` (``LAW_PAPER``: the paper as the
 project reads it) and :mod:`cablerobot.core.avoidance_guarded` (``LAW_GUARDED``: the same
-signals with the changes that make it safe on a suspended robot). This module holds what they
-share: the settings (:class:`AvoidSettings`), the per-run buffers (:class:`AvoidWork`) and
-:func:`avoidance_input_into`, which computes the main signal of Eq. (5) and, once an obstacle
-is within a safety sphere, hands over to the chosen law.
+signals with the changes that make it safe on a suspended robot); the barrier-function safety
+filter over the guarded law in :mod:`cablerobot.core.avoidance_cbf` (``LAW_CBF``). This module
+holds what they share: the settings (:class:`AvoidSettings`), the per-run buffers
+(:class:`AvoidWork`) and :func:`avoidance_input_into`, which computes the main signal of
+Eq. (5) and, once an obstacle is within a safety sphere, hands over to the chosen law.
 """
 
 from typing import NamedTuple
@@ -14,13 +15,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
 from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
-from .control import add_regulator_input
+from .control import PENALTY_WEIGHT, add_regulator_input, breaks_rows
+from .rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 from .vec3 import norm, sub, vec
 
 LAW_PAPER = 0
 LAW_GUARDED = 1
+LAW_CBF = 2
 #: rotational accelerations weigh as the translation they give at this radius [m], in the
 #: metric in which a tension-infeasible command gives way (a constant of the guarded law)
 ROTATION_LEVER = 3.0
@@ -42,11 +46,14 @@ class AvoidSettings(NamedTuple):
     d_floor: float  #: distance below which Eq. (17)'s k_o stops growing [m]
     ee_radius: float  #: r_ee, the end-effector's enclosing sphere [m]
     K_o: np.ndarray  #: (6, 12) LQR gain of the temporary set point (Eq. (10))
-    law: int  #: LAW_PAPER or LAW_GUARDED
+    law: int  #: LAW_PAPER, LAW_GUARDED or LAW_CBF
     margin: float  #: guarded law: clearance its set points and standoff keep [m]
     brake_limit: float  #: guarded law: largest braking acceleration a_max [m/s²]
     tension_floor: float  #: guarded law: smallest tension commanded near an obstacle [N]
     alpha_cap: float  #: paper's law: largest α(d) of a temporary set point [m] (inf: as printed)
+    barrier_rate: float  #: barrier filter: k of ḧ + 2kḣ + k²h ≥ 0 [1/s]
+    barrier_margin: float  #: barrier filter: δ, the clearance its barriers keep [m]
+    barrier_accel_error: float  #: barrier filter: acceleration error it is robust to [m/s²]
 
 
 class AvoidWork(NamedTuple):
@@ -59,20 +66,22 @@ class AvoidWork(NamedTuple):
     setpoints: np.ndarray  #: (m, 3) end-effector temporary set points (NaN when inactive) [m]
     threats: Threats  #: Threats of the guarded law, m·(n + 1) + 1 rows
     metric: np.ndarray  #: (6, 6) metric of the tension-feasible give-way (constant)
-    limits: np.ndarray  #: (k, 6) rows E of the approach bounds E·u ≤ bound
+    limits: np.ndarray  #: (k, 6) rows E of the approach and barrier bounds E·u ≤ bound
     bounds: np.ndarray  #: (k,) their right-hand sides
+    weights: np.ndarray  #: (k,) each row's penalty weight in the give-way
 
 
 @njit(cache=True)
 def avoidance_workspace(m, n):
     """An :class:`AvoidWork` for ``m`` obstacles and ``n`` cables."""
-    k = m * (n + 1) + 1
+    k = m * (n + 1) + 1  # every threat's approach bound and the fall limit
+    kb = k + m * (n + 1)  # and every part's barrier
     metric = np.eye(6)
     for i in range(3, 6):
         metric[i, i] = ROTATION_LEVER * ROTATION_LEVER
     return AvoidWork(np.zeros(6), np.zeros(6), np.zeros(m), np.zeros((m, n)),
-                     np.full((m, 3), np.nan), threat_buffers(k), metric, np.zeros((k, 6)),
-                     np.zeros(k))  # fmt: skip
+                     np.full((m, 3), np.nan), threat_buffers(k), metric, np.zeros((kb, 6)),
+                     np.zeros(kb), np.full(kb, PENALTY_WEIGHT))  # fmt: skip
 
 
 @njit(cache=True)
@@ -119,8 +128,11 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
         return False, 0
     if not any_near(X, geometry.centers, geometry.dist, avoid):
         return False, 0  # nothing within any safety sphere: the main signal alone (Eq. (5))
+    R = rotation_matrix(X[3:6])  # only the barrier filter uses these
+    P = euler_rate_matrix(X[3:6])
+    Pd = euler_rate_matrix_dot(X[3:6], Xd[3:6])
     return True, avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid,
-                                      geometry, work)  # fmt: skip
+                                      geometry, R, P, Pd, work)  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -158,9 +170,11 @@ def any_near(X, centers, dists, avoid):
 
 
 @njit(cache=True)
-def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geometry, work):
+def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geometry, R, P,
+                         Pd, work):  # fmt: skip
     """The avoidance law's part of :func:`avoidance_input_into`, once :func:`any_near` holds:
-    ``work.u`` becomes the combined input; returns ``n_bound``."""
+    ``work.u`` becomes the combined input; returns ``n_bound``. ``R``, ``P``, ``Pd`` (rotation,
+    Euler-rate map and its rate at ``X``) serve the barrier filter."""
     n = anchors.shape[0]
     g = vec(X_goal)
     p = vec(X)
@@ -168,7 +182,7 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
     V1f = sub(p, g)
     d_ie = norm(V1)
     work.u[:] = 0.0  # the avoidance terms; each law adds the main signal with its weight
-    if avoid.law != LAW_GUARDED:
+    if avoid.law == LAW_PAPER:
         paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, geometry, work)
         return 0
     ta0, ta1, ta2 = -p[0], -p[1], -p[2]
@@ -176,8 +190,28 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
         ta0 += anchors[i, 0] / n
         ta1 += anchors[i, 1] / n
         ta2 += anchors[i, 2] / n
-    return guarded_input_into(X, Xd, X_goal, V1, V1f, (ta0, ta1, ta2), d_ie, anchors, obstacles,
-                              avoid, geometry, work)  # fmt: skip
+    n_bound = guarded_input_into(X, Xd, X_goal, V1, V1f, (ta0, ta1, ta2), d_ie, anchors,
+                                 obstacles, avoid, geometry, work)  # fmt: skip
+    for q in range(n_bound):
+        work.weights[q] = PENALTY_WEIGHT  # a barrier row may have been here at the last step
+    if avoid.law == LAW_CBF:
+        n_bound = barrier_rows_into(X, Xd, R, P, Pd, anchors, obstacles.radius, geometry, avoid,
+                                    work.limits, work.bounds, work.weights, n_bound)  # fmt: skip
+    return n_bound
+
+
+@njit(cache=True)
+def must_give_way(avoid, near, T_u, work, n_bound):
+    """True where the command ``work.u`` (tensions ``T_u``) must give way
+    (:func:`cablerobot.core.control.give_way`): near an obstacle, under the guarded law where a
+    tension falls below the floor, under the barrier filter also where a barrier row is broken.
+    """
+    if not near or avoid.law == LAW_PAPER:
+        return False
+    if T_u.min() < avoid.tension_floor:
+        return True
+    return avoid.law == LAW_CBF and breaks_rows(work.u, work.limits, work.bounds, work.weights,
+                                                n_bound, BARRIER_WEIGHT)  # fmt: skip
 
 
 @njit(cache=True)

@@ -182,11 +182,11 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
 
         (v − u)ᵀ W (v − u) + w Σ_j max(0, E_j·v − bound_j)²,
 
-    ``w = PENALTY_WEIGHT``: the rows ``E_j v ≤ bound_j`` (which ``u`` keeps) are limits the
-    command must not cross to become feasible, such as the approach bounds of the avoidance
-    law. They are penalties of weight ``w`` against 1 for the command, not constraints:
-    braking may itself need a slack cable, and a limit too costly to keep exactly is partly
-    given up.
+    ``w = PENALTY_WEIGHT`` (one per row in :func:`give_way`): the rows ``E_j v ≤ bound_j``
+    (which ``u`` keeps) are limits the command must not cross to become feasible, such as the
+    approach bounds of the avoidance law. They are penalties of weight ``w`` against 1 for the
+    command, not constraints: braking may itself need a slack cable, and a limit too costly to
+    keep exactly is partly given up.
     Each pass solves a bounded least-squares problem in ``T``
     (:func:`cablerobot.core.linalg.lower_bounded_lsq`) with the penalties of the rows the
     previous pass crossed, until that set repeats. Where ``T_u`` already keeps the floor, ``u``
@@ -223,27 +223,39 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
         Wrench error of the returned command's tensions (see :func:`feedback_linearization`).
     """
     _, S, bias = cable_state(X, Xd, model_hat.anchors, model_hat.attachments)
-    return tension_feasible_command_given(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bound,
-                                          S, bias)  # fmt: skip
-
-
-@njit(cache=True)
-def tension_feasible_command_given(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bound, S,
-                                   bias):  # fmt: skip
-    """:func:`tension_feasible_command` with ``S_J`` and ``Ṡ_J Ẋ`` already computed."""
     T_u, tau_u, ok, res_u = feedback_linearization_given(X, Xd, u, model_hat, dist, S, bias)
     if not ok or T_u.min() >= floor:
         return u, T_u, tau_u, False, ok, res_u
-    return give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, n_bound, S,
-                    bias)  # fmt: skip
+    weights = np.full(max(n_bound, 1), PENALTY_WEIGHT)
+    return give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, weights,
+                    n_bound, S, bias)  # fmt: skip
 
 
 @njit(cache=True)
-def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, n_bound, S, bias):
-    """The part of :func:`tension_feasible_command_given` after ``u``'s own tensions ``T_u``
-    (torques ``tau_u``, residual ``res_u``) were found to cross the floor; same returns.
+def breaks_rows(u, E, bound, weights, n_bound, min_weight):
+    """True if ``u`` breaks a row ``E_j·u ≤ bound_j`` (``j < n_bound``) of weight ≥
+    ``min_weight``, beyond round-off."""
+    for j in range(n_bound):
+        if weights[j] < min_weight:
+            continue
+        e = 0.0
+        for k in range(6):
+            e += E[j, k] * u[k]
+        if e > bound[j] + 1e-9 * (1.0 + abs(bound[j])):
+            return True
+    return False
 
-    The hot loop computes ``T_u`` into its buffers and calls this only where it is needed.
+
+@njit(cache=True)
+def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, weights, n_bound,
+             S, bias):  # fmt: skip
+    """The part of :func:`tension_feasible_command` after ``u``'s own tensions ``T_u``
+    (torques ``tau_u``, residual ``res_u``) were computed; same returns.
+
+    Row ``j``'s penalty weighs ``weights[j]`` against the command's 1 (the barrier rows of
+    :mod:`cablerobot.core.avoidance_cbf` much more than the guarded law's approach bounds).
+    The loops compute ``T_u`` into their buffers and call this only where it is needed: where
+    ``T_u`` crosses the floor, or (barrier filter) ``u`` breaks a barrier row.
     """
     n = T_u.shape[0]
     N = np.empty((6, n))  # v(T) = u + N (T − T_u), N = −D̂⁻¹ S_Jᵀ
@@ -285,9 +297,9 @@ def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, n
                 for k in range(6):
                     s_j -= E[j, k] * u[k]
                 for a in range(n):
-                    f[a] += PENALTY_WEIGHT * s_j * G[j, a]
+                    f[a] += weights[j] * s_j * G[j, a]
                     for b in range(n):
-                        H[a, b] += PENALTY_WEIGHT * G[j, a] * G[j, b]
+                        H[a, b] += weights[j] * G[j, a] * G[j, b]
         d0, okh = solve(H, f)
         if not okh:
             return u, T_u, tau_u, False, False, res_u

@@ -24,8 +24,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .avoidance import LAW_GUARDED, avoidance_input_into, avoidance_workspace
-from .control import feedback_linearization_given, tension_feasible_command_given
+from .avoidance import avoidance_input_into, avoidance_workspace, must_give_way
+from .control import feedback_linearization_given, give_way
 from .drive import CABLE_RIGID, derivative, drum_side, duty_for, motor_torque
 from .integrator import (
     STATUS_CONTROLLER_SINGULAR,
@@ -195,15 +195,14 @@ def run_digital_loop(y0, plant, model_hat, dist, X_goal, K, obstacles, avoid, lo
                                                  model_hat.anchors, obstacles, avoid, geo_est,
                                                  work)  # fmt: skip
             u = work.u
-            if avoid.law == LAW_GUARDED and near:
-                u, Tc, tau_ff, _, okc, residual = tension_feasible_command_given(
-                    X_est, Xd_est, u, model_hat, dist, avoid.tension_floor, work.metric,
-                    work.limits, work.bounds, n_bound, Sh, biash,
+            Tc, tau_ff, okc, residual = feedback_linearization_given(
+                X_est, Xd_est, u, model_hat, dist, Sh, biash
+            )
+            if okc and must_give_way(avoid, near, Tc, work, n_bound):
+                u, Tc, tau_ff, _, okc, residual = give_way(
+                    X_est, Xd_est, u, Tc, tau_ff, residual, model_hat, dist, avoid.tension_floor,
+                    work.metric, work.limits, work.bounds, work.weights, n_bound, Sh, biash,
                 )  # fmt: skip
-            else:
-                Tc, tau_ff, okc, residual = feedback_linearization_given(
-                    X_est, Xd_est, u, model_hat, dist, Sh, biash
-                )
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
             betad_ref0 = drum_speeds(matvec(Sh, Xd_est), r_hat)

@@ -21,11 +21,11 @@ import numpy as np
 from numba import njit
 
 from .avoidance import (
-    LAW_GUARDED,
     any_near,
     avoidance_terms_into,
     avoidance_workspace,
     main_signal_into,
+    must_give_way,
 )
 from .control import control_work, feedback_linearization_into, give_way
 from .dynamics import dynamics_work
@@ -256,15 +256,16 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
             n_bound = 0
             if near:
                 n_bound = avoidance_terms_into(X, Xd, X0, X_goal, model_hat.anchors, obstacles,
-                                               avoid, geometry, work)  # fmt: skip
+                                               avoid, geometry, cs.R, cs.P, cs.Pd,
+                                               work)  # fmt: skip
             okc, residual = feedback_linearization_into(Xd, work.u, model_hat, dist, cs.S, cs.P,
                                                         cs.Pd, cs.bias, Tc, tau, cw)  # fmt: skip
-            if avoid.law == LAW_GUARDED and near and okc and Tc.min() < avoid.tension_floor:
-                # near an obstacle the guarded law never asks a cable to push (below the floor)
-                # (tension_feasible_command_given, whose first part is the line above)
+            if okc and must_give_way(avoid, near, Tc, work, n_bound):
+                # near an obstacle the guarded law never asks a cable to push (below the floor);
+                # the barrier filter also keeps every barrier row
                 _, Tg, taug, _, okc, residual = give_way(
                     X, Xd, work.u, Tc, tau, residual, model_hat, dist, avoid.tension_floor,
-                    work.metric, work.limits, work.bounds, n_bound, cs.S, cs.bias,
+                    work.metric, work.limits, work.bounds, work.weights, n_bound, cs.S, cs.bias,
                 )  # fmt: skip
                 for i in range(n):
                     Tc[i] = Tg[i]

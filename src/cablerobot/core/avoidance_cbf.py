@@ -1,0 +1,170 @@
+"""A barrier-function safety filter over the guarded law (``LAW_CBF``).
+
+Every clearance the scene measures within the safety sphere, the end-effector sphere's and each
+cable segment's to each obstacle, is a barrier ``h ≥ 0`` with
+
+    h = (distance) − (obstacle radius + r_ee + δ)      (end-effector)
+    h = (distance) − (obstacle radius + δ)             (cable)
+
+``δ`` the barrier margin. Both have relative degree two in the pose, so the filter keeps the
+second-order (exponential) barrier condition
+
+    ḧ + 2 k ḣ + k² h ≥ 0,
+
+which, while it holds from a start with ``h ≥ 0``, keeps ``h ≥ 0`` (``h`` is bounded below by a
+critically damped decay of rate ``k``). Under feedback linearization ``Ẍ = v + Δ`` (the command,
+and the acceleration error ``Δ`` of an inexact model: 0.1 kg of unknown load on 1 kg gives about
+0.9 m/s² along gravity), and ``ḧ`` is affine in ``v``: each barrier is a row ``E·v ≤ bound``
+built here, kept for every translational error ``‖Δ‖ ≤ Δ_max`` (``barrier_accel_error``; the
+row's bound is lowered by ``s Δ_max``). Without that term the error acts on the barrier as a
+constant push of ``Δ / k²`` into it (5.6 cm at ``k = 4``). The guarded law's
+input (:mod:`cablerobot.core.avoidance_guarded`) is the nominal command, its approach bounds
+soft rows; the barrier rows are added with a weight ``BARRIER_WEIGHT`` times the command's and
+the tension floor as a hard bound, and the command actually sent is the solution of that small
+QP (:func:`cablerobot.core.control.give_way`), computed only where the nominal command breaks
+a barrier row or the floor.
+
+Derivatives: with ``r`` from the obstacle centre ``c`` to the nearest point ``q`` of the part,
+``d = ‖r‖``, ``n̂ = r / d`` and ``w = q̇ − ċ``,
+
+    ḋ = n̂·w,     d̈ = n̂·(q̈ − c̈) + (‖w‖² − (n̂·w)²) / d.
+
+An obstacle moves at constant velocity between waypoints (``c̈ = 0``). A cable's nearest point
+is taken at its current parameter ``s`` (``q = a + s (b − a)``, anchor ``a``, attachment
+``b = x + R b_B``): ``q̇ = s ḃ``, ``ḃ = ẋ + ω × (R b_B)`` with the world angular velocity
+``ω = R P Θ̇`` (``P Θ̇`` is the body's, Eq. (1)), whose rate is ``R (P Θ̈ + Ṗ Θ̇)``, and
+
+    n̂·q̈ = s [n̂·ẍ + (Pᵀ Rᵀ (R b_B × n̂))·Θ̈ + n̂·((R Ṗ Θ̇) × R b_B + ω × (ω × R b_B))].
+
+Holding ``s`` gives the exact first derivative (the envelope theorem) and an upper estimate of
+the second, so the barrier margin ``δ`` and the rate ``k`` carry the remaining error, together
+with the model's (an unknown payload makes ``Ẍ ≠ v``).
+"""
+
+from numba import njit
+
+from .vec3 import cross, dot, norm, sub, vec
+
+#: weight of a barrier row's violation against the command's own (the approach bounds of the
+#: guarded law weigh PENALTY_WEIGHT): large, so that a barrier gives way only where it cannot
+#: be kept together with the tension floor
+BARRIER_WEIGHT = 1.0e4
+
+
+@njit(cache=True, inline="always")
+def _mat_vec(A, x):
+    """``A x`` of a 3×3 array and a 3-tuple, as a tuple."""
+    return (A[0, 0] * x[0] + A[0, 1] * x[1] + A[0, 2] * x[2],
+            A[1, 0] * x[0] + A[1, 1] * x[1] + A[1, 2] * x[2],
+            A[2, 0] * x[0] + A[2, 1] * x[1] + A[2, 2] * x[2])  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _mat_t_vec(A, x):
+    """``Aᵀ x`` of a 3×3 array and a 3-tuple, as a tuple."""
+    return (A[0, 0] * x[0] + A[1, 0] * x[1] + A[2, 0] * x[2],
+            A[0, 1] * x[0] + A[1, 1] * x[1] + A[2, 1] * x[2],
+            A[0, 2] * x[0] + A[1, 2] * x[1] + A[2, 2] * x[2])  # fmt: skip
+
+
+@njit(cache=True)
+def barrier_row(limits, bounds, weights, q, n_hat, lever_rot, s, h, h_dot, curv, extra, k,
+                d_max):  # fmt: skip
+    """Write barrier row ``q``:
+    ``−s [n̂, lever_rot]·v ≤ 2 k ḣ + k² h + curv + s·extra − s·d_max``.
+
+    ``n̂`` and ``lever_rot`` are 3-tuples (translation and Euler-angle parts of ``∂d/∂X / s``),
+    ``curv = (‖w‖² − (n̂·w)²)/d`` and ``extra`` the velocity part of ``n̂·q̈ / s``.
+    """
+    for a in range(3):
+        limits[q, a] = -s * n_hat[a]
+        limits[q, 3 + a] = -s * lever_rot[a]
+    bounds[q] = 2.0 * k * h_dot + k * k * h + curv + s * (extra - d_max)
+    weights[q] = BARRIER_WEIGHT
+
+
+@njit(cache=True)
+def barrier_rows_into(X, Xd, R, P, Pd, anchors, radius, geometry, avoid, limits, bounds,
+                      weights, n0):  # fmt: skip
+    """Append the barrier rows of every clearance within the safety sphere; returns ``n_bound``.
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+        Pose and pose rate (world frame; the measured state the controller uses).
+    R : ndarray, shape (3, 3)
+        Rotation at ``X`` (body to world).
+    P, Pd : ndarray, shape (3, 3)
+        ``ω_b = P Θ̇`` (body angular velocity) and the time derivative of ``P`` at ``X``
+        (:func:`cablerobot.core.rotation.euler_rate_matrix`, ``euler_rate_matrix_dot``).
+    anchors : ndarray, shape (n, 3)
+    radius : ndarray, shape (m,)
+        Obstacle radii [m].
+    geometry : Geometry
+        The scene at ``X`` and the current time (centres, velocities, attachment points,
+        cable parameters and distances).
+    avoid : AvoidSettings
+        ``safety_radius``, ``ee_radius``, ``t_min``, ``barrier_rate`` (``k``, 1/s),
+        ``barrier_margin`` (``δ``, m) and ``barrier_accel_error`` (``Δ_max``, m/s²);
+        ``ee_on`` / ``cables_on`` choose the parts guarded.
+    limits, bounds, weights : ndarray
+        Rows ``n0, n0 + 1, …`` written (``E``, right-hand side, penalty weight).
+    n0 : int
+        First row to write.
+    """
+    k = avoid.barrier_rate
+    d_max = avoid.barrier_accel_error
+    delta = avoid.barrier_margin
+    RR = avoid.safety_radius
+    p = vec(X)
+    pd = (Xd[0], Xd[1], Xd[2])
+    td = (Xd[3], Xd[4], Xd[5])
+    om = _mat_vec(R, _mat_vec(P, td))  # world angular velocity
+    al = _mat_vec(R, _mat_vec(Pd, td))  # the part of its rate that Θ̈ does not give
+    zero = (0.0, 0.0, 0.0)
+    q = n0
+    for j in range(radius.shape[0]):
+        c = vec(geometry.centers[j])
+        vo = vec(geometry.velocities[j])
+        if avoid.ee_on:
+            r = sub(p, c)
+            d = norm(r)
+            if 0.0 < d < RR:
+                n_hat = (r[0] / d, r[1] / d, r[2] / d)
+                w = sub(pd, vo)
+                h_dot = dot(n_hat, w)
+                curv = (dot(w, w) - h_dot * h_dot) / d
+                h = d - (radius[j] + avoid.ee_radius + delta)
+                barrier_row(limits, bounds, weights, q, n_hat, zero, 1.0, h, h_dot, curv, 0.0, k,
+                            d_max)  # fmt: skip
+                q += 1
+        if not avoid.cables_on:
+            continue
+        for i in range(anchors.shape[0]):
+            d = geometry.dist[j, i]
+            if d >= RR or d == 0.0:
+                continue
+            s = min(max(geometry.tpar[j, i], 0.0), 1.0)
+            if s < avoid.t_min:
+                continue  # next to the anchor the pose moves the cable too little to steer
+            a = vec(anchors[i])
+            tip = vec(geometry.tips[i])
+            rb = sub(tip, p)  # R b_B, the attachment's lever in the world frame
+            qpt = (a[0] + s * (tip[0] - a[0]), a[1] + s * (tip[1] - a[1]),
+                   a[2] + s * (tip[2] - a[2]))  # fmt: skip
+            r = sub(qpt, c)
+            n_hat = (r[0] / d, r[1] / d, r[2] / d)
+            wr = cross(om, rb)
+            w = (s * (pd[0] + wr[0]) - vo[0], s * (pd[1] + wr[1]) - vo[1],
+                 s * (pd[2] + wr[2]) - vo[2])  # fmt: skip
+            h_dot = dot(n_hat, w)
+            curv = (dot(w, w) - h_dot * h_dot) / d
+            h = d - (radius[j] + delta)
+            lever_rot = _mat_t_vec(P, _mat_t_vec(R, cross(rb, n_hat)))
+            acc = cross(al, rb)
+            cen = cross(om, wr)
+            extra = dot(n_hat, (acc[0] + cen[0], acc[1] + cen[1], acc[2] + cen[2]))
+            barrier_row(limits, bounds, weights, q, n_hat, lever_rot, s, h, h_dot, curv, extra, k,
+                        d_max)  # fmt: skip
+            q += 1
+    return q

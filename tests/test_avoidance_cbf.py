@@ -1,0 +1,203 @@
+"""The barrier-function safety filter (core.avoidance_cbf): its rows, its QP, its runs."""
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+import cablerobot as cr
+from cablerobot.core.avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
+from cablerobot.core.control import feedback_linearization, give_way
+from cablerobot.core.kinematics import cable_state
+from cablerobot.core.rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
+from cablerobot.core.scene import scene_geometry
+from cablerobot.core.tension_distribution import METHOD_EXACT, Distribution
+from cablerobot.obstacles import AvoidanceSettings, Obstacle, pack_obstacles
+from cablerobot.regulator import LQRSettings
+
+EXACT = Distribution(METHOD_EXACT, np.zeros(6))
+ROBOT = cr.load_robot("icasbot")
+RATE, MARGIN, ACCEL_ERROR, R_EE = 4.0, 0.005, 0.8, 0.05
+
+
+def _avoid():
+    a = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                          law="cbf", barrier_rate=RATE, barrier_margin=MARGIN,
+                          barrier_accel_error=ACCEL_ERROR)  # fmt: skip
+    return a.pack(R_EE)
+
+
+def _rows(X, Xd, obstacle):
+    """Barrier rows at ``(X, Ẋ)`` for one obstacle; returns E, bound and the geometry."""
+    anchors, attach = ROBOT.anchors, ROBOT.attachments
+    obs = pack_obstacles((obstacle,))
+    geo = scene_geometry(X, 0.0, anchors, attach, obs)
+    k = 1 + anchors.shape[0]
+    E, b, w = np.zeros((k, 6)), np.zeros(k), np.zeros(k)
+    o, od = X[3:6], Xd[3:6]
+    R, P, Pd = rotation_matrix(o), euler_rate_matrix(o), euler_rate_matrix_dot(o, od)
+    n = barrier_rows_into(X, Xd, R, P, Pd, anchors, obs.radius, geo, _avoid(), E, b, w, 0)
+    return E[:n], b[:n], w[:n], geo
+
+
+def _held_distance(X, c, i, s):
+    """Distance from ``c`` to cable ``i``'s point at the held parameter ``s`` (an independent
+    rebuild of the attachment point: x + R(Θ) b_B)."""
+    a = ROBOT.anchors[i]
+    tip = X[:3] + rotation_matrix(X[3:6]) @ ROBOT.attachments[i]
+    return np.linalg.norm(a + s * (tip - a) - c)
+
+
+@given(st.integers(0, 10_000))
+@settings(max_examples=30, deadline=None)
+def test_barrier_rows_are_the_second_order_condition_by_finite_differences(seed):
+    # along X(t) = X + Ẋ t + ½ v t², the row's left side −E·v plus its bound, less 2kḣ + k²h
+    # and the robustness share −s Δ_max, is ḧ: ḣ and ḧ of the clearance from central
+    # differences of an independent distance
+    rng = np.random.default_rng(seed)
+    X = np.array([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.25, 0.5), *rng.uniform(-0.2, 0.2, 3)])
+    Xd = rng.normal(scale=0.3, size=6)
+    v = rng.normal(scale=2.0, size=6)
+    i = int(rng.integers(6))
+    tip = X[:3] + rotation_matrix(X[3:6]) @ ROBOT.attachments[i]
+    s0 = rng.uniform(0.5, 0.9)
+    side = np.cross(tip - ROBOT.anchors[i], rng.normal(size=3))
+    c = ROBOT.anchors[i] + s0 * (tip - ROBOT.anchors[i]) + 0.06 * side / np.linalg.norm(side)
+    radius = 0.01
+    E, b, w, geo = _rows(X, Xd, Obstacle.moving(c, [0, 0, 0], radius))
+    assert np.all(w == BARRIER_WEIGHT)
+    s = min(max(geo.tpar[0, i], 0.0), 1.0)
+    # the rows come end-effector first (if within RR), then the cables in order
+    d_ee = np.linalg.norm(X[:3] - c)
+    order = ([("ee", None)] if d_ee < 0.25 else []) + [
+        ("cable", j) for j in range(6)
+        if geo.dist[0, j] < 0.25 and min(max(geo.tpar[0, j], 0), 1) >= 0.05
+    ]  # fmt: skip
+    q = order.index(("cable", i))
+    h_of = lambda Y: _held_distance(Y, c, i, s) - radius - MARGIN  # noqa: E731
+    path = lambda t: X + Xd * t + 0.5 * v * t * t  # noqa: E731
+    dt = 1e-4
+    h0 = h_of(X)
+    hd = (h_of(path(dt)) - h_of(path(-dt))) / (2 * dt)
+    hdd = (h_of(path(dt)) - 2 * h0 + h_of(path(-dt))) / dt**2
+    assert h0 == pytest.approx(geo.dist[0, i] - radius - MARGIN, abs=1e-12)
+    implied = -E[q] @ v + b[q] - 2 * RATE * hd - RATE**2 * h0 + s * ACCEL_ERROR
+    assert implied == pytest.approx(hdd, rel=1e-4, abs=1e-4)
+    # the end-effector's row, where present, is that of ‖x − c‖ − (radius + r_ee + δ)
+    if order[0][0] == "ee":
+        g = lambda Y: np.linalg.norm(Y[:3] - c) - radius - R_EE - MARGIN  # noqa: E731
+        gd = (g(path(dt)) - g(path(-dt))) / (2 * dt)
+        gdd = (g(path(dt)) - 2 * g(X) + g(path(-dt))) / dt**2
+        implied = -E[0] @ v + b[0] - 2 * RATE * gd - RATE**2 * g(X) + ACCEL_ERROR
+        assert implied == pytest.approx(gdd, rel=1e-4, abs=1e-4)
+
+
+def _penalised_cost(v, u, W, E, b):
+    return (v - u) @ W @ (v - u) + BARRIER_WEIGHT * np.sum(np.maximum(E @ v - b, 0) ** 2)
+
+
+def _qp_oracle(X, Xd, u, model, floor, W, E, b, hard):
+    """SLSQP on the filter's penalised QP with ``T(v) ≥ floor``, or (``hard``) with the rows
+    as hard constraints instead; None where SLSQP fails."""
+    from scipy.optimize import minimize
+
+    T = lambda v: feedback_linearization(X, Xd, v, model, EXACT)[0]  # noqa: E731
+    cons = [{"type": "ineq", "fun": lambda v: T(v) - floor}]
+    if hard:
+        cost = lambda v: (v - u) @ W @ (v - u)  # noqa: E731
+        cons.append({"type": "ineq", "fun": lambda v: b - E @ v})
+    else:
+        cost = lambda v: _penalised_cost(v, u, W, E, b)  # noqa: E731
+    res = minimize(cost, u.copy(), constraints=cons, method="SLSQP",
+                   options={"ftol": 1e-14, "maxiter": 1000})  # fmt: skip
+    return res.x if res.success else None
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_the_filters_qp_against_scipy(seed):
+    # a command driving the end-effector into an obstacle, beside a cable: the filter's answer
+    # is the minimiser of its penalised QP (scipy's answer is no better and lies within
+    # 1e-4 of it) and, its barrier weight being large, close to the hard-constrained QP's
+    rng = np.random.default_rng(seed)
+    model = ROBOT.model(1.0)
+    X = np.array([*rng.uniform(-0.08, 0.08, 2), rng.uniform(0.3, 0.45), 0.0, 0.0, 0.0])
+    Xd = np.array([*rng.normal(scale=0.1, size=3), 0.0, 0.0, 0.0])
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    c = X[:3] + 0.1 * direction
+    E, b, w, _ = _rows(X, Xd, Obstacle.moving(c, [0, 0, 0], 0.02))
+    u = np.zeros(6)
+    u[:3] = 8.0 * direction  # straight at it
+    assert np.any(E @ u > b)
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
+    T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, EXACT)
+    v, T, _, changed, ok, _ = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, 1.0, W, E, b,
+                                         w, len(b), S, bias)  # fmt: skip
+    assert ok and changed and T.min() >= 1.0 - 1e-9
+    ref = _qp_oracle(X, Xd, u, model, 1.0, W, E, b, hard=False)
+    assert ref is not None
+    cost, cost_ref = _penalised_cost(v, u, W, E, b), _penalised_cost(ref, u, W, E, b)
+    assert cost <= cost_ref + 1e-9 * cost_ref
+    np.testing.assert_allclose(v, ref, atol=1e-4)
+    assert np.max(E @ v - b) < 1e-2  # each barrier kept to within 1 cm/s²
+    hard = _qp_oracle(X, Xd, u, model, 1.0, W, E, b, hard=True)
+    if hard is not None:
+        np.testing.assert_allclose(v, hard, atol=1e-2)
+
+
+@given(st.integers(0, 10_000))
+@settings(max_examples=8, deadline=None)
+def test_a_satisfied_barrier_stays_satisfied_along_a_run(seed):
+    # a known static obstacle (exact model: no acceleration error to be robust to) near the
+    # straight way from start to goal, the nominal law's own standoff at zero so that only the
+    # barriers keep the robot off it: every barrier holds at the start, the robot closes in by
+    # more than 2 cm, and no part touches. (The barrier h = clearance − δ itself may dip below
+    # zero by less than δ = 5 mm: where keeping it needs a tension below the floor, the floor,
+    # hard, wins over the barrier, a heavy penalty, and the command is held for 1 ms.) The
+    # guarded law alone, standoff zero, touches in such runs.
+    rng = np.random.default_rng(seed)
+    start = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.5, 0.58)])
+    goal = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.22, 0.28)])
+    mid = start + rng.uniform(0.4, 0.6) * (goal - start) + rng.normal(scale=0.01, size=3)
+    obstacle = Obstacle.moving(mid, [0, 0, 0], rng.uniform(0.015, 0.03))
+    sc = cr.load_scenario("sec32-ee-o1")
+    av = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                           law="cbf", margin=0.0, barrier_margin=MARGIN,
+                           barrier_accel_error=0.0)  # fmt: skip
+    try:
+        sc = sc.with_changes(start=[*start, 0, 0, 0], goal=[*goal, 0, 0, 0],
+                             payload=sc.model_payload, obstacles=(obstacle,), avoidance=av,
+                             duration=6.0)  # fmt: skip
+    except cr.CableRobotError:
+        assume(False)  # the obstacle overlaps the start: no run to test
+    r = cr.simulate(sc, warn=False)
+    ee = r.avoidance["ee_clearance"][:, 0]
+    cab = r.avoidance["cable_clearance"][:, 0, :]
+    assume(ee[0] > MARGIN and cab[0].min() > MARGIN)  # it starts satisfied
+    # only runs that close in by more than 2 cm test the barrier
+    assume(min(ee.min() - ee[0], (cab.min(axis=1) - cab[0].min()).min()) < -0.02)
+    assert ee.min() > 0.0
+    assert cab.min() > 0.0
+
+
+def test_the_barrier_law_round_trips_through_a_scenario_file(tmp_path):
+    from cablerobot.scenario_writer import scenario_toml
+
+    sc = cr.load_scenario("sec32-ee-o1")
+    av = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                           law="cbf", barrier_rate=2.5, barrier_margin=0.01)  # fmt: skip
+    path = tmp_path / "cbf.toml"
+    path.write_text(scenario_toml(sc.with_changes(avoidance=av), "icasbot"))
+    again = cr.load_scenario(path)
+    assert again.avoidance.law == "cbf"
+    assert (again.avoidance.barrier_rate, again.avoidance.barrier_margin) == (2.5, 0.01)
+
+
+@pytest.mark.parametrize(("key", "value"), [("barrier_rate", 0.0), ("barrier_margin", -0.01)])
+def test_bad_barrier_settings_name_their_field(key, value):
+    from cablerobot.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=key):
+        AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                          law="cbf", **{key: value})  # fmt: skip
