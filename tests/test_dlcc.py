@@ -79,6 +79,30 @@ def test_gain_search_on_a_small_grid():
     assert g.best.q_pos[2] == 5.0  # the soft vertical weight carries more
 
 
+def test_a_gain_search_starts_one_pool_and_closes_it(monkeypatch):
+    # every candidate's DLCC runs on the one engine the search opened (a pool per candidate
+    # paid 36 worker starts on the default grid), and the search closes it
+    import cablerobot.engine as eng
+
+    made, closed = [], []
+
+    class Counting(eng.LocalEngine):
+        def __init__(self, n_workers=None):
+            super().__init__(n_workers)
+            made.append(self)
+
+        def close(self):
+            closed.append(self)
+            super().close()
+
+    monkeypatch.setattr(eng, "LocalEngine", Counting)
+    sc = cr.load_scenario("sec31-qz50").with_changes(duration=0.5)
+    g = optimize_gains(sc, qz=(1.0, 5.0), qo=(1.0,), qv=(1.0, 10.0), resolution=0.5,
+                       max_payload=1.0, step=0.5, n_workers=2)  # fmt: skip
+    assert len(g.table) == 4
+    assert len(made) == 1 and closed == made
+
+
 @pytest.mark.parametrize(
     "kwargs, match",
     [

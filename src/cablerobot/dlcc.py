@@ -293,8 +293,8 @@ def optimize_gains(
     five DOF ``q_pos(other)`` and one velocity weight ``q_vel``; ``R = I`` since only the ratios
     ``Q/R`` shape the gains. Each candidate's DLCC is computed by :func:`dlcc` at
     ``resolution`` under the same ``reading`` (:func:`dlcc`'s ``torque``, ``model_knows``),
-    its runs on ``engine`` (:mod:`cablerobot.engine`; default this machine's ``n_workers``
-    processes).
+    its runs on ``engine`` (:mod:`cablerobot.engine`; default one pool of this machine's
+    ``n_workers`` processes, started once for the whole search and closed at its end).
 
     Returns
     -------
@@ -305,23 +305,33 @@ def optimize_gains(
     say = progress or (lambda text: None)
     table = []
     best, best_d = None, -1.0
-    for z in qz:
-        for o in qo:
-            for v in qv:
-                reg = LQRSettings(q_pos=[o, o, z, o, o, o], q_vel=v, r=1.0)
-                res = dlcc(
-                    scenario.with_changes(regulator=reg),
-                    resolution,
-                    max_payload,
-                    step,
-                    accuracy=accuracy,
-                    n_workers=n_workers,
-                    engine=engine,
-                    **reading,
-                )
-                b = res.binding.constraint if res.binding else "none in range"
-                table.append({"qz": z, "qo": o, "qv": v, "dlcc": res.dlcc, "binding": b})
-                if res.dlcc > best_d:
-                    best, best_d = reg, res.dlcc
-                say(f"gains: {len(table)} candidates, best DLCC {best_d:.3f} kg")
+    # one pool for the whole search: a pool per candidate paid its workers' start and their
+    # loading of the compiled core once per DLCC
+    from .engine import LocalEngine
+
+    own = engine is None
+    engine = LocalEngine(n_workers) if own else engine
+    try:
+        for z in qz:
+            for o in qo:
+                for v in qv:
+                    reg = LQRSettings(q_pos=[o, o, z, o, o, o], q_vel=v, r=1.0)
+                    res = dlcc(
+                        scenario.with_changes(regulator=reg),
+                        resolution,
+                        max_payload,
+                        step,
+                        accuracy=accuracy,
+                        n_workers=n_workers,
+                        engine=engine,
+                        **reading,
+                    )
+                    b = res.binding.constraint if res.binding else "none in range"
+                    table.append({"qz": z, "qo": o, "qv": v, "dlcc": res.dlcc, "binding": b})
+                    if res.dlcc > best_d:
+                        best, best_d = reg, res.dlcc
+                    say(f"gains: {len(table)} candidates, best DLCC {best_d:.3f} kg")
+    finally:
+        if own:
+            engine.close()
     return GainSearch(best, best_d, table)
