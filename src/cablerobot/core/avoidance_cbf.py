@@ -11,18 +11,23 @@ second-order (exponential) barrier condition
 
     ḧ + 2 k ḣ + k² h ≥ 0,
 
-which, while it holds from a start with ``h ≥ 0``, keeps ``h ≥ 0`` (``h`` is bounded below by a
-critically damped decay of rate ``k``). Under feedback linearization ``Ẍ = v + Δ`` (the command,
-and the acceleration error ``Δ`` of an inexact model: 0.1 kg of unknown load on 1 kg gives about
-0.9 m/s² along gravity), and ``ḧ`` is affine in ``v``: each barrier is a row ``E·v ≤ bound``
-built here, kept for every translational error ``‖Δ‖ ≤ Δ_max`` (``barrier_accel_error``; the
-row's bound is lowered by ``s Δ_max``). Without that term the error acts on the barrier as a
-constant push of ``Δ / k²`` into it (5.6 cm at ``k = 4``). The guarded law's
-input (:mod:`cablerobot.core.avoidance_guarded`) is the nominal command, its approach bounds
-soft rows; the barrier rows are added with a weight ``BARRIER_WEIGHT`` times the command's and
-the tension floor as a hard bound, and the command actually sent is the solution of that small
-QP (:func:`cablerobot.core.control.give_way`), computed only where the nominal command breaks
-a barrier row or the floor.
+which, while it holds from a start with ``h ≥ 0`` and ``ḣ + k h ≥ 0``, keeps ``h ≥ 0`` (``ḣ + k h``
+then stays non-negative, and ``h`` is bounded below by a decay of rate ``k``). A barrier first
+met inside the safety sphere closing faster than ``k h`` is not covered: the filter then pulls
+``h`` back as fast as the tension floor lets it.
+
+Under feedback linearization ``Ẍ = v + Δ`` (the command, and the acceleration error ``Δ`` of an
+inexact model: 0.1 kg of unknown load on 1 kg gives about 0.9 m/s² along gravity), and ``ḧ`` is
+affine in ``v``: each barrier is a row ``E·v ≤ bound`` built here, kept for every translational
+error ``‖Δ‖ ≤ Δ_max`` (``barrier_accel_error``; the row's bound is lowered by ``s Δ_max``).
+Without that term the error acts on the barrier as a constant push of ``Δ / k²`` into it
+(5.6 cm at ``k = 4``).
+
+The guarded law's input (:mod:`cablerobot.core.avoidance_guarded`) is the nominal command, its
+approach bounds soft rows; the barrier rows are added with a weight ``BARRIER_WEIGHT`` times the
+command's and the tension floor as a hard bound, and the command actually sent is the solution
+of that small QP (:func:`cablerobot.core.control.give_way`), computed only where the nominal
+command breaks a barrier row or the floor.
 
 Derivatives: with ``r`` from the obstacle centre ``c`` to the nearest point ``q`` of the part,
 ``d = ‖r‖``, ``n̂ = r / d`` and ``w = q̇ − ċ``,
@@ -37,8 +42,8 @@ is taken at its current parameter ``s`` (``q = a + s (b − a)``, anchor ``a``, 
     n̂·q̈ = s [n̂·ẍ + (Pᵀ Rᵀ (R b_B × n̂))·Θ̈ + n̂·((R Ṗ Θ̇) × R b_B + ω × (ω × R b_B))].
 
 Holding ``s`` gives the exact first derivative (the envelope theorem) and an upper estimate of
-the second, so the barrier margin ``δ`` and the rate ``k`` carry the remaining error, together
-with the model's (an unknown payload makes ``Ẍ ≠ v``).
+the second; the barrier margin ``δ`` carries that error, the 1 ms hold of the command, and the
+penalty's give where a barrier and the tension floor cannot both be kept.
 """
 
 from numba import njit
