@@ -28,6 +28,8 @@ LAW_CBF = 2
 #: rotational accelerations weigh as the translation they give at this radius [m], in the
 #: metric in which a tension-infeasible command gives way (a constant of the guarded law)
 ROTATION_LEVER = 3.0
+#: stands in for R, P and Ṗ where the law does not read them (built once, not per call)
+_UNUSED_MAP = np.zeros((3, 3))
 
 
 class AvoidSettings(NamedTuple):
@@ -128,9 +130,11 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
         return False, 0
     if not any_near(X, geometry.centers, geometry.dist, avoid):
         return False, 0  # nothing within any safety sphere: the main signal alone (Eq. (5))
-    R = rotation_matrix(X[3:6])  # only the barrier filter uses these
-    P = euler_rate_matrix(X[3:6])
-    Pd = euler_rate_matrix_dot(X[3:6], Xd[3:6])
+    R = P = Pd = _UNUSED_MAP  # only the barrier filter reads these
+    if avoid.law == LAW_CBF:
+        R = rotation_matrix(X[3:6])
+        P = euler_rate_matrix(X[3:6])
+        Pd = euler_rate_matrix_dot(X[3:6], Xd[3:6])
     return True, avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid,
                                       geometry, R, P, Pd, work)  # fmt: skip
 
