@@ -172,14 +172,14 @@ def test_a_corrupt_numba_cache_is_cleared_and_the_call_repeated(tmp_path):
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300
     )
     assert run("import tiny_jit; print(tiny_jit.twice(1.5))").stdout.strip() == "3.0"
-    data = list((tmp_path / "__pycache__").glob("tiny_jit.twice-*.nbc"))
+    data = [p for p in compiled_cache.cache_files(tmp_path) if p.suffix == ".nbc"]
     assert data
     for p in data:
         p.write_bytes(p.read_bytes()[:20])
     probe = textwrap.dedent(f"""
-        import pathlib, tiny_jit
+        import functools, tiny_jit
         from cablerobot import compiled_cache as cc
-        cc.cache_files = lambda: list(pathlib.Path({str(tmp_path)!r}).rglob("*.nb[ic]"))
+        cc.cache_files = functools.partial(cc.cache_files, {str(tmp_path)!r})
         try:
             tiny_jit.twice(1.0)
         except Exception as exc:

@@ -7,22 +7,19 @@ one notice, a cleared cache and a recompilation.
 """
 
 import functools
-import os
 import sys
-from pathlib import Path
 
-_PACKAGE = Path(__file__).resolve().parent
+from .core.cache_stamp import CORE_DIR, cache_dirs
 
 
-def cache_files():
-    """The cache files of cablerobot's compiled functions (``*.nbi`` index, ``*.nbc`` code)."""
-    roots = [(_PACKAGE, "__pycache__")]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        roots.append((Path(os.environ["NUMBA_CACHE_DIR"]), "cablerobot"))
+def cache_files(root=CORE_DIR):
+    """The cache files (``*.nbi`` index, ``*.nbc`` code) of the compiled functions defined in
+    ``root`` (default: the core), in every directory where numba keeps them
+    (:func:`cablerobot.core.cache_stamp.cache_dirs`)."""
     files = []
-    for root, part in roots:
-        for ext in ("nbi", "nbc"):
-            files += [p for p in root.rglob(f"*.{ext}") if part in p.parts]
+    for d in cache_dirs(root):
+        if d.is_dir():
+            files += sorted(d.glob("*.nb[ic]"))
     return files
 
 
