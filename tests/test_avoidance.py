@@ -137,3 +137,44 @@ def test_stop_on_collision():
     r = cr.simulate(sc, avoidance=False, warn=False)
     assert r.summary["status"] == "collision"
     assert r.t[-1] == pytest.approx(r.summary["obstacles"]["first_collision_time"])
+
+
+def test_guarded_rows_hold_at_the_command_so_the_give_way_starts_without_a_jump():
+    # the give way penalises the rows its result crosses; a row the guarded command itself broke
+    # (a later threat's guard, a fade-in weight) made the command jump the moment a tension
+    # first touched the floor (0.3 m/s² in one sample on a campaign case)
+    from cablerobot.core.control import feedback_linearization, give_way
+    from cablerobot.core.kinematics import cable_state
+
+    sc = cr.load_scenario("sec32-ee-o1")
+    r = sc.robot
+    obs = pack_obstacles((Obstacle.static([0.05, 0.0, 0.3], 0.03),
+                          Obstacle.moving([0.3, 0.0, 0.2], [-0.1, 0.0, 0.0], 0.025)))  # fmt: skip
+    sc = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, law="guarded"))
+    avoid, K = sc.packed_avoidance(True), sc.regulator.gain()
+    model = r.model(sc.model_payload)
+    rng = np.random.default_rng(11)
+    checked = 0
+    for k in range(60):
+        X = np.array([*rng.uniform(-0.15, 0.15, 2), rng.uniform(0.1, 0.4), 0, 0, 0])
+        Xd = rng.normal(scale=0.2, size=6)
+        Xd[3:] *= 0.1
+        geometry = scene.scene_geometry(X, 0.1 * k, r.anchors, r.attachments, obs)
+        work, near, n_bound = av.avoidance_input(X, Xd, sc.start, sc.goal, K, r.anchors, obs,
+                                                 avoid, geometry)  # fmt: skip
+        if not near or n_bound < 2:
+            continue
+        E, b = work.limits[:n_bound], work.bounds[:n_bound]
+        assert np.all(E @ work.u <= b + 1e-12), k
+        T_u, tau_u, ok, res = feedback_linearization(X, Xd, work.u, model, sc.distribution())
+        assert ok
+        _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
+        # a floor just above the lowest tension: the give way must move the command by little
+        v, T, _, changed, ok2, _ = give_way(X, Xd, work.u, T_u, tau_u, res, model,
+                                           sc.distribution(), T_u.min() + 1e-6, work.metric, E,
+                                           b, work.weights, n_bound, S, bias)  # fmt: skip
+        assert changed and ok2
+        assert np.abs(v - work.u).max() < 1e-3, k
+        assert T.min() >= T_u.min() + 1e-6 - 1e-9
+        checked += 1
+    assert checked >= 10

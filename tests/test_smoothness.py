@@ -41,8 +41,9 @@ def test_the_papers_obstacle_cases_command_without_chatter(name):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="known: where the guarded law gives way to the tension floor (the tension-feasible "
-    "step's active set) the command still chatters, in 3 of these 10 cases up to 0.12",
+    reason="known: where the guarded law gives way to the tension floor, the wall's fast onset "
+    "and each cable reaching the floor leave sample-rate corners: 4 of these 10 cases score "
+    "0.059 to 0.118",
 )
 def test_a_campaign_sample_commands_without_chatter(campaign_cases):
     from cablerobot.campaign import base_scenario

@@ -55,7 +55,8 @@ DODGE_TAU_MIN = 0.1
 BRAKE_SHARE = 0.1
 #: rate at which a closing threat's speed is held to the braking curve [1/s]
 SPEED_GAIN = 10.0
-#: the wall's damping is full once the closing speed is below this × √k_w × depth
+#: the wall's damping is full once the closing speed is below this × √k_w × depth (1 halves the
+#: campaign's command chatter but lets crossing obstacles strike cables more often: not taken)
 WALL_ONSET = 10.0
 #: most acceleration away from the anchors that giving way to the tension floor may add [m/s²]
 FALL_LIMIT = 2.0
@@ -427,6 +428,13 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
                                  thr.weight[q])  # fmt: skip
         limits[q, 0:3] = thr.direction[q]
         limits[q, 3:6] = 0.0
+    for q in range(n_thr):
+        # each row as the finished command keeps it: a later threat's guard or dodge, or this
+        # one's fade-in weight, may leave u past its own bound, and a row u breaks would make
+        # the give-way jump the moment it starts (it must equal u where the floor just binds)
+        a_q = dot(u, thr.direction[q])
+        if a_q > bounds[q]:
+            bounds[q] = a_q
     # giving way may not drop the end-effector away from the anchors faster than FALL_LIMIT
     # beyond the command: on a suspended robot that is the one escape always feasible, and low
     # in the workspace, where the cables are steep and lateral authority small, it runs away
