@@ -80,7 +80,7 @@ def clear_stale(cache_dir, digest):
     -------
     int
         Number of cache files (``*.nbi``, ``*.nbc``) removed; 0 also where the directory
-        cannot be read or written (then numba cannot use it either).
+        cannot be read or written (nothing is changed there).
     """
     stamp = Path(cache_dir) / STAMP_NAME
     try:
