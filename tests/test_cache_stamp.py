@@ -1,5 +1,6 @@
 """numba's cache kept in step with the sources (core.cache_stamp)."""
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -85,3 +86,25 @@ def test_a_caller_in_another_file_recompiles_after_its_callee_changes(tmp_path):
     assert any(list(d.glob("b.outer-*.nbi")) for d in cs.cache_dirs(pkg))  # it was cached
     _write(pkg / "a.py", inner.replace("STEP", "2.0"))
     assert run() == "6.0"
+
+
+def test_the_cache_folders_are_where_numba_puts_them(tmp_path):
+    # numba itself as the oracle: the folder its dispatcher caches into, beside the sources and
+    # below NUMBA_CACHE_DIR (read in a fresh process: numba reads the variable at import)
+    probe = (
+        "from cablerobot.core import cache_stamp, integrator\n"
+        "print(integrator.run_closed_loop_into._cache._cache_path)\n"
+        "print(*cache_stamp.cache_dirs(), sep='\\n')\n"
+    )
+
+    def lines(env_extra):
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"} | env_extra
+        r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           env=env, timeout=300)  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        return r.stdout.split("\n")
+
+    used, *dirs = lines({})
+    assert used == dirs[0]
+    used, *dirs = lines({"NUMBA_CACHE_DIR": str(tmp_path)})
+    assert used == dirs[1] and used.startswith(str(tmp_path))

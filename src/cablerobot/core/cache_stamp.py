@@ -12,8 +12,9 @@ import hashlib
 import os
 from pathlib import Path
 
-#: the package whose compiled functions are cached
-CORE_DIR = Path(__file__).resolve().parent
+#: the package whose compiled functions are cached (absolute, symbolic links kept: numba names
+#: its cache folders after this path)
+CORE_DIR = Path(os.path.abspath(os.path.dirname(__file__)))
 #: file holding the digest of the sources the cache beside it was compiled from
 STAMP_NAME = "cablerobot-core-sources.sha256"
 
