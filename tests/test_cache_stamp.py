@@ -21,9 +21,10 @@ def test_digest_follows_every_source_file(tmp_path):
     d1 = cs.source_digest(tmp_path)
     assert d1 != d0
     (tmp_path / "c.py").write_text("")
-    assert cs.source_digest(tmp_path) != d1  # a new file counts too
+    d2 = cs.source_digest(tmp_path)
+    assert d2 != d1  # a new file counts too
     (tmp_path / "notes.txt").write_text("not a source")
-    assert cs.source_digest(tmp_path) == cs.source_digest(tmp_path)
+    assert cs.source_digest(tmp_path) == d2  # only the sources count
 
 
 def test_a_stale_cache_is_cleared_once_and_a_fresh_one_kept(tmp_path):

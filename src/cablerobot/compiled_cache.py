@@ -9,7 +9,7 @@ one notice, a cleared cache and a recompilation.
 import functools
 import sys
 
-from .core.cache_stamp import CORE_DIR, cache_dirs
+from .core.cache_stamp import CORE_DIR, cache_dirs, remove_files
 
 
 def cache_files(root=CORE_DIR):
@@ -31,14 +31,7 @@ def clear_cache():
     int
         The number of files removed.
     """
-    n = 0
-    for p in cache_files():
-        try:
-            p.unlink()
-            n += 1
-        except FileNotFoundError:
-            pass
-    return n
+    return remove_files(cache_files())
 
 
 def is_cache_error(exc):

@@ -66,6 +66,19 @@ def cache_dirs(root=CORE_DIR):
     return dirs
 
 
+def remove_files(paths):
+    """Delete ``paths``; returns how many were deleted (one already gone is skipped: another
+    process may be clearing the same cache)."""
+    n = 0
+    for p in list(paths):
+        try:
+            Path(p).unlink()
+            n += 1
+        except FileNotFoundError:
+            pass
+    return n
+
+
 def clear_stale(cache_dir, digest):
     """Delete the cache files in ``cache_dir`` unless its stamp equals ``digest``; stamp it.
 
@@ -87,14 +100,7 @@ def clear_stale(cache_dir, digest):
     try:
         if stamp.is_file() and stamp.read_text().strip() == digest:
             return 0
-        n = 0
-        if Path(cache_dir).is_dir():
-            for p in list(Path(cache_dir).glob("*.nb[ic]")):
-                try:
-                    p.unlink()
-                    n += 1
-                except FileNotFoundError:  # another process cleared it first
-                    pass
+        n = remove_files(Path(cache_dir).glob("*.nb[ic]")) if Path(cache_dir).is_dir() else 0
         Path(cache_dir).mkdir(parents=True, exist_ok=True)
         tmp = stamp.with_name(f"{STAMP_NAME}.{os.getpid()}.tmp")
         tmp.write_text(digest + "\n")
