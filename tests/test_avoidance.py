@@ -11,6 +11,7 @@ import cablerobot as cr
 from cablerobot.core import avoidance as av
 from cablerobot.core import scene
 from cablerobot.obstacles import AvoidanceSettings, Obstacle, pack_obstacles
+from cablerobot.scenario_writer import scenario_toml
 
 vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
 
@@ -178,3 +179,70 @@ def test_guarded_rows_hold_at_the_command_so_the_give_way_starts_without_a_jump(
         assert T.min() >= T_u.min() + 1e-6 - 1e-9
         checked += 1
     assert checked >= 10
+
+
+# -- the guarded law's command low-pass ------------------------------------------------------
+
+
+def _guarded_settings(**changes):
+    base = AvoidanceSettings(0.2, 1.0, cr.LQRSettings(10.0, 1.0, 1.0), **changes)
+    return base.pack(0.02)
+
+
+def test_command_low_pass_has_the_step_response_of_its_time_constant():
+    # oracle: a first-order low-pass of time constant τ answers a unit step with 1 − e^(−t/τ);
+    # the zero-order-hold filter approaches it as the period shrinks
+    tau_s, h = 0.002, 1e-6
+    avoid = _guarded_settings(command_smoothing=tau_s)
+    work = av.avoidance_workspace(1, 2)
+    T, tau = np.zeros(2), np.zeros(2)
+    assert av.smooth_command_into(avoid, True, h, T, tau, work, False)  # starts from 0
+    smoothed = True
+    for _ in range(round(tau_s / h)):
+        T[:], tau[:] = 1.0, -2.0
+        smoothed = av.smooth_command_into(avoid, True, h, T, tau, work, smoothed)
+    np.testing.assert_allclose(T, 1.0 - math.exp(-1.0), rtol=1e-3)
+    np.testing.assert_allclose(tau, -2.0 * (1.0 - math.exp(-1.0)), rtol=1e-3)
+
+
+def test_command_low_pass_starts_from_the_command_and_keeps_every_limit():
+    avoid = _guarded_settings()
+    work = av.avoidance_workspace(1, 6)
+    rng = np.random.default_rng(5)
+    first = rng.uniform(1.0, 40.0, 6)
+    T = first.copy()
+    assert av.smooth_command_into(avoid, True, 1e-3, T, np.zeros(6), work, False)
+    np.testing.assert_array_equal(T, first)  # the first sample where the law acts passes
+    smoothed, lo, hi = True, np.inf, -np.inf
+    for _ in range(200):
+        # commands within [1, 40] N (the floor and a limit): so is every filtered one
+        T = rng.uniform(1.0, 40.0, 6)
+        smoothed = av.smooth_command_into(avoid, True, 1e-3, T, np.zeros(6), work, smoothed)
+        lo, hi = min(lo, T.min()), max(hi, T.max())
+    assert 1.0 <= lo and hi <= 40.0
+    assert hi - lo < 30.0  # and it did smooth: random draws alone would span almost 39 N
+
+
+@pytest.mark.parametrize(
+    "changes, near",
+    [({}, False), ({"law": "paper"}, True), ({"law": "cbf"}, True),
+     ({"command_smoothing": 0.0}, True)],
+)  # fmt: skip
+def test_command_low_pass_acts_only_where_the_guarded_law_acts(changes, near):
+    avoid = _guarded_settings(**changes)
+    work = av.avoidance_workspace(1, 3)
+    for before in (False, True):
+        T, tau = np.array([1.0, 2.0, 3.0]), np.array([0.1, 0.2, 0.3])
+        assert not av.smooth_command_into(avoid, near, 1e-3, T, tau, work, before)
+        np.testing.assert_array_equal(T, [1.0, 2.0, 3.0])
+        np.testing.assert_array_equal(tau, [0.1, 0.2, 0.3])
+
+
+def test_command_smoothing_is_checked_and_kept_in_scenario_files(tmp_path):
+    with pytest.raises(cr.ConfigError, match="command_smoothing"):
+        AvoidanceSettings(0.2, 1.0, cr.LQRSettings(10, 1, 1), command_smoothing=-0.001)
+    sc = cr.load_scenario("sec32-cable")
+    sc = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, command_smoothing=0.005))
+    path = tmp_path / "s.toml"
+    path.write_text(scenario_toml(sc, "icasbot"))
+    assert cr.load_scenario(path).avoidance.command_smoothing == 0.005

@@ -47,3 +47,15 @@ def test_pd_gain_layout():
 def test_bad_weights_name_the_field(kwargs, field):
     with pytest.raises(cr.ConfigError, match=field):
         cr.LQRSettings(**kwargs)
+
+
+def test_cached_gain_is_a_fresh_copy_and_keyed_on_every_weight():
+    s = cr.LQRSettings(q_pos=[1, 2, 50, 3, 4, 5], q_vel=1, r=[1, 1, 0.1, 1, 1, 1])
+    K = s.gain()
+    K[:] = 0.0  # a caller writing into its gain must not change the next caller's
+    again = s.gain()
+    assert again[2, 2] == pytest.approx(np.sqrt(50 / 0.1))
+    # each weight is part of the key: a change in any one of them gives another gain
+    for changed in (dict(q_pos=[1, 2, 51, 3, 4, 5]), dict(q_vel=2), dict(r=[1, 1, 0.2, 1, 1, 1])):
+        other = cr.LQRSettings(**{"q_pos": s.q_pos, "q_vel": s.q_vel, "r": s.r, **changed})
+        assert not np.allclose(other.gain(), again)

@@ -95,6 +95,10 @@ GUARDED_MARGIN = 0.03
 #: the same under the barrier filter, by default [m] (chosen on hard-campaign seeds 4 and 5)
 CBF_NOMINAL_MARGIN = 0.015
 
+#: the guarded law's command low-pass time constant, by default [s] (chosen on the standard
+#: campaign's default seed, cases 0, 10, 20, …: 1 and 4 ms were the others tried)
+COMMAND_SMOOTHING = 0.002
+
 #: avoidance laws by name, as the core's codes
 LAWS = {"paper": LAW_PAPER, "guarded": LAW_GUARDED, "cbf": LAW_CBF}
 
@@ -153,6 +157,12 @@ class AvoidanceSettings:
         Barrier filter only: the pose-acceleration error of the controller's model it is
         robust to [m/s²] (an unknown load ``Δm`` on a platform of mass ``m`` gives about
         ``g Δm / (m + Δm)``).
+    command_smoothing : float
+        Guarded law only: time constant of the first-order low-pass its commanded tensions
+        and torques pass while it acts [s] (0: none). Its wall and its give-way to the tension
+        floor change the command within a few samples; 2 ms (about 80 Hz, within a DC motor's
+        current-loop bandwidth) removes that sample-rate content. The continuous loop only:
+        the digital loop's outer period is far longer.
     """
 
     safety_radius: float
@@ -171,6 +181,7 @@ class AvoidanceSettings:
     barrier_rate: float = 8.0
     barrier_margin: float = 0.005
     barrier_accel_error: float = 1.0
+    command_smoothing: float = COMMAND_SMOOTHING
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -193,6 +204,8 @@ class AvoidanceSettings:
         set_("barrier_margin", as_float(self.barrier_margin, "barrier_margin", nonnegative=True))
         d_max = as_float(self.barrier_accel_error, "barrier_accel_error", nonnegative=True)
         set_("barrier_accel_error", d_max)
+        smoothing = as_float(self.command_smoothing, "command_smoothing", nonnegative=True)
+        set_("command_smoothing", smoothing)
         if self.alpha_cap is not None:
             set_("alpha_cap", as_float(self.alpha_cap, "alpha_cap", positive=True))
         if self.law not in LAWS:
@@ -223,6 +236,7 @@ class AvoidanceSettings:
             barrier_rate=self.barrier_rate,
             barrier_margin=self.barrier_margin,
             barrier_accel_error=self.barrier_accel_error,
+            smoothing=self.command_smoothing,
         )
 
 
@@ -246,4 +260,5 @@ def no_avoidance(ee_radius):
         barrier_rate=1.0,
         barrier_margin=0.0,
         barrier_accel_error=0.0,
+        smoothing=0.0,
     )

@@ -10,6 +10,7 @@ equation. There is no integral term (``K_i = 0``; see the notes on Eq. (3)–(4)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.linalg
@@ -72,6 +73,18 @@ def error_system() -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
+@lru_cache(maxsize=256)
+def _lqr_error_gain(q_pos: bytes, q_vel: bytes, r: bytes) -> np.ndarray:
+    """LQR gain of the error system for weights given as the bytes of float64 arrays.
+
+    Cached: a campaign or a sweep builds thousands of scenarios with the same weights, and
+    each Riccati solve costs about 2 ms (ten times the Python work of a scenario).
+    """
+    A, B = error_system()
+    Q = np.diag(np.frombuffer(q_pos + q_vel))
+    return lqr_gain(A, B, Q, np.diag(np.frombuffer(r)))
+
+
 def per_dof(value, name, *, positive=False, nonnegative=False):
     """A per-DOF weight or gain: one number for all six DOF, or six numbers."""
     return per_item(value, name, 6, positive=positive, nonnegative=nonnegative)
@@ -110,10 +123,8 @@ class LQRSettings:
     kind = "lqr"
 
     def gain(self) -> np.ndarray:
-        """Gain matrix ``K``, shape (6, 12), of ``u* = −K e_r`` (Eq. (5))."""
-        A, B = error_system()
-        Q = np.diag(np.concatenate([self.q_pos, self.q_vel]))
-        return lqr_gain(A, B, Q, np.diag(self.r))
+        """Gain matrix ``K``, shape (6, 12), of ``u* = −K e_r`` (Eq. (5)); a fresh array."""
+        return _lqr_error_gain(self.q_pos.tobytes(), self.q_vel.tobytes(), self.r.tobytes()).copy()
 
     def describe(self) -> str:
         """Plain-text statement of the weights."""

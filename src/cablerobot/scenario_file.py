@@ -62,7 +62,7 @@ from pathlib import Path
 
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import CableRobotError, ConfigError
-from .obstacles import AvoidanceSettings, Obstacle
+from .obstacles import COMMAND_SMOOTHING, AvoidanceSettings, Obstacle
 from .presets import resolve
 from .regulator import LQRSettings, PDSettings
 from .robot_file import load_robot
@@ -186,7 +186,7 @@ def _avoidance(top):
         "enabled", "safety_radius", "alpha", "alpha_cable", "q_pos", "q_vel", "r",
         "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
         "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
-        "barrier_accel_error",
+        "barrier_accel_error", "command_smoothing",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -207,6 +207,7 @@ def _avoidance(top):
             barrier_rate=t.get("barrier_rate", 8.0),
             barrier_margin=t.get("barrier_margin", 0.005),
             barrier_accel_error=t.get("barrier_accel_error", 1.0),
+            command_smoothing=t.get("command_smoothing", COMMAND_SMOOTHING),
         )
     except ConfigError as exc:
         raise t.wrap(exc) from exc

@@ -56,6 +56,7 @@ class AvoidSettings(NamedTuple):
     barrier_rate: float  #: barrier filter: k of ḧ + 2kḣ + k²h ≥ 0 [1/s]
     barrier_margin: float  #: barrier filter: δ, the clearance its barriers keep [m]
     barrier_accel_error: float  #: barrier filter: acceleration error it is robust to [m/s²]
+    smoothing: float  #: guarded law: time constant of its command low-pass (0: none) [s]
 
 
 class AvoidWork(NamedTuple):
@@ -71,6 +72,8 @@ class AvoidWork(NamedTuple):
     limits: np.ndarray  #: (k, 6) rows E of the approach and barrier bounds E·u ≤ bound
     bounds: np.ndarray  #: (k,) their right-hand sides
     weights: np.ndarray  #: (k,) each row's penalty weight in the give-way
+    T_held: np.ndarray  #: (n,) guarded law: the tensions it commanded last, low-passed [N]
+    tau_held: np.ndarray  #: (n,) … and the torques [N·m]
 
 
 @njit(cache=True)
@@ -83,7 +86,8 @@ def avoidance_workspace(m, n):
         metric[i, i] = ROTATION_LEVER * ROTATION_LEVER
     return AvoidWork(np.zeros(6), np.zeros(6), np.zeros(m), np.zeros((m, n)),
                      np.full((m, 3), np.nan), threat_buffers(k), metric, np.zeros((kb, 6)),
-                     np.zeros(kb), np.full(kb, PENALTY_WEIGHT))  # fmt: skip
+                     np.zeros(kb), np.full(kb, PENALTY_WEIGHT), np.zeros(n),
+                     np.zeros(n))  # fmt: skip
 
 
 @njit(cache=True)
@@ -216,6 +220,53 @@ def must_give_way(avoid, near, T_u, work, n_bound):
         return True
     return avoid.law == LAW_CBF and breaks_rows(work.u, work.limits, work.bounds, work.weights,
                                                 n_bound, BARRIER_WEIGHT)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def smooth_command_into(avoid, near, period, T, tau, work, smoothed_before):
+    """Guarded law: its commanded tensions and torques low-passed while it acts.
+
+    ``T ← T_held + β (T − T_held)`` and the same for ``τ``, ``β = h / (τ_s + h)``: the
+    zero-order-hold form of a first-order low-pass of time constant ``τ_s =
+    avoid.smoothing`` at the control period ``h``. The wall inside the standoff switches in
+    within a few samples and the give-way's active set changes as a cable reaches the tension
+    floor; both leave sample-rate spikes in the command, which real motors and cables would
+    not follow. A convex combination of two commands within the tension limits and above the
+    floor stays within them, so the filter keeps what the give-way ensured. On the first
+    sample where the law acts the command passes unchanged (the filter starts from it); away
+    from every obstacle, under the paper's law and under the barrier filter (whose rows a
+    lagged command would break) nothing is filtered.
+
+    Parameters
+    ----------
+    avoid : AvoidSettings
+    near : bool
+        An avoidance law acts at this control step.
+    period : float
+        Control period ``h`` [s].
+    T, tau : ndarray, shape (n,)
+        This step's command (tensions [N], torques [N·m]); filtered in place.
+    work : AvoidWork
+        ``T_held``, ``tau_held``: the last filtered command, rewritten.
+    smoothed_before : bool
+        This function returned True at the previous control step.
+
+    Returns
+    -------
+    bool
+        Whether the filter acts at this step (pass it back as ``smoothed_before``).
+    """
+    if not (near and avoid.law == LAW_GUARDED and avoid.smoothing > 0.0):
+        return False
+    if smoothed_before:
+        beta = period / (avoid.smoothing + period)
+        for i in range(T.shape[0]):
+            T[i] = work.T_held[i] + beta * (T[i] - work.T_held[i])
+            tau[i] = work.tau_held[i] + beta * (tau[i] - work.tau_held[i])
+    for i in range(T.shape[0]):
+        work.T_held[i] = T[i]
+        work.tau_held[i] = tau[i]
+    return True
 
 
 @njit(cache=True)

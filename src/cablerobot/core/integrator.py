@@ -26,6 +26,7 @@ from .avoidance import (
     avoidance_workspace,
     main_signal_into,
     must_give_way,
+    smooth_command_into,
 )
 from .control import control_work, feedback_linearization_into, give_way
 from .dynamics import dynamics_work
@@ -240,6 +241,7 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
     residual = 0.0
     status = STATUS_OK
     avoid_any = (avoid.ee_on or avoid.cables_on) and n_obs > 0
+    smoothed = False  # the guarded law's command low-pass acted at the last control step
     k = 0
     while True:
         cable_state_into(X, Xd, plant.anchors, plant.attachments, cs, True)
@@ -270,6 +272,8 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
                 for i in range(n):
                     Tc[i] = Tg[i]
                     tau[i] = taug[i]
+            smoothed = okc and smooth_command_into(avoid, near, dt * ctrl_every, Tc, tau, work,
+                                                   smoothed)  # fmt: skip
             if not okc:
                 status = STATUS_CONTROLLER_SINGULAR
         if status == STATUS_OK and not (all_finite(tau) and all_finite(Tc)):
