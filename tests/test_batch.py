@@ -9,8 +9,9 @@ import cablerobot as cr
 from cablerobot import campaign as camp
 from cablerobot.batch import simulate_batch
 from cablerobot.core import batch as core_batch
-from cablerobot.core.integrator import log_buffers
+from cablerobot.core.integrator import run_closed_loop_into
 from cablerobot.core.kinematics import cable_state_buffers, cable_state_into
+from cablerobot.core.logs import extremes_buffers, log_buffers, note_sample, reset_extremes
 from cablerobot.errors import ConfigError
 from cablerobot.simulation import simulate
 
@@ -52,15 +53,16 @@ def test_a_digital_scenario_is_refused():
         simulate_batch([cr.load_scenario("sec5-regulation")])
 
 
-def _logs_with(ee, cab, T):
-    k, m = ee.shape
-    n = cab.shape[2]
-    logs = log_buffers(k, n, m)
-    logs.ee_clearance[:] = ee
-    logs.cable_clearance[:] = cab
-    logs.T[:] = T
-    logs.X[:] = np.arange(k)[:, None] + np.arange(6)
-    return logs
+def _reduced(ee, cab, T, k_end):
+    """An outcome row of a run whose samples ``0 … k_end`` had these clearances and tensions,
+    folded in one at a time as the loop does (the last sample's pose: its index, 1, … 5)."""
+    ext = extremes_buffers()
+    reset_extremes(ext)
+    for k in range(k_end + 1):
+        note_sample(ext, k, T[k], ee[k], cab[k])
+    out = core_batch.outcome_buffers(1)
+    core_batch.reduce_run(ext, k_end + np.arange(6.0), k_end, out, 0)
+    return out
 
 
 def test_the_reduction_names_the_first_contact_as_the_summary_does():
@@ -74,8 +76,7 @@ def test_the_reduction_names_the_first_contact_as_the_summary_does():
     T = np.full((4, 3), 5.0)
     T[1, 2] = -1.5
     T[3, 0] = -9.0  # after k_end: not counted
-    out = core_batch.outcome_buffers(1)
-    core_batch.reduce_run(_logs_with(ee, cab, T), 2, out, 0)
+    out = _reduced(ee, cab, T, 2)
     assert out.first_collision[0] == 2
     assert (out.collision_obstacle[0], out.collision_cable[0]) == (1, 2)
     assert out.min_ee_clearance[0] == 0.05 and out.min_cable_clearance[0] == -0.01
@@ -83,18 +84,36 @@ def test_the_reduction_names_the_first_contact_as_the_summary_does():
     assert out.final_pose[0].tolist() == [2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
     # the end-effector touching first wins over a cable at the same sample
     ee[2, 0] = -0.001
-    out = core_batch.outcome_buffers(1)
-    core_batch.reduce_run(_logs_with(ee, cab, T), 3, out, 0)
+    out = _reduced(ee, cab, T, 3)
     assert (out.first_collision[0], out.collision_obstacle[0], out.collision_cable[0]) == (2, 0, -1)
     assert out.min_cable_clearance[0] == -0.3 and out.min_tension[0] == -9.0
 
 
 def test_no_valid_sample_leaves_the_row_empty():
-    out = core_batch.outcome_buffers(1)
-    core_batch.reduce_run(_logs_with(np.ones((2, 1)), np.ones((2, 1, 6)), np.ones((2, 6))), -1,
-                          out, 0)  # fmt: skip
+    out = _reduced(np.ones((2, 1)), np.ones((2, 1, 6)), np.ones((2, 6)), -1)
     assert out.k_end[0] == -1 and np.isnan(out.final_pose[0]).all()
     assert out.first_collision[0] == -1
+
+
+def test_a_ring_of_logs_keeps_the_last_samples_and_the_same_run(icasbot):
+    # logs shorter than the run hold its last samples, row k % rows; the run itself and its
+    # extremes are the same as with whole logs
+    sc = camp.case_scenario(camp.draw_cases(1)[0]).with_changes(duration=0.2)
+    args = (sc.start, np.zeros(6), sc.robot.model(sc.payload),
+            sc.robot.model(sc.model_payload, mass=sc.model_mass), sc.distribution(),
+            sc.goal, sc.regulator.gain(), sc.packed_obstacles(), sc.packed_avoidance(True),
+            sc.loop())  # fmt: skip
+    n, m = 6, 1
+    whole, ring = log_buffers(sc.loop().n_steps + 1, n, m), log_buffers(7, n, m)
+    e_whole, e_ring = extremes_buffers(), extremes_buffers()
+    assert run_closed_loop_into(*args, whole, e_whole) == run_closed_loop_into(*args, ring, e_ring)
+    k_end = sc.loop().n_steps
+    for k in range(k_end - 6, k_end + 1):
+        assert np.array_equal(ring.X[k % 7], whole.X[k])
+        assert np.array_equal(ring.T[k % 7], whole.T[k])
+    assert all(np.array_equal(a, b) for a, b in zip(e_ring, e_whole, strict=True))
+    assert e_whole.min_tension[0] == whole.T.min()
+    assert e_whole.min_cable_clearance[0] == whole.cable_clearance.min()
 
 
 @given(poses(), rates())

@@ -17,6 +17,7 @@ import numpy as np
 from .compiled_cache import recovering
 from .core import integrator
 from .core.digital_loop import run_digital_loop
+from .core.logs import Logs
 from .errors import SimulationError, SlackCableWarning
 from .verdict import run_verdict, torque_share
 
@@ -241,7 +242,7 @@ def simulate(
             f"{sc.name}: the run cannot take its first sample: {_STATUS[status][1]} at t = 0 "
             "(check the masses, inertia, drum radii and the goal's size)"
         )
-    logs = integrator.Logs(*(a[:m].copy() for a in logs))
+    logs = Logs(*(a[:m].copy() for a in logs))
     LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (logs.X, logs.Xd, logs.Xdd, logs.q, logs.T, logs.T_cmd,
                                          logs.tau, logs.omega)  # fmt: skip
     keys = ("ee_clearance", "cable_clearance", "ee_active", "cable_active", "setpoints")

@@ -1,10 +1,11 @@
 """Many closed-loop runs of one robot in one compiled call, keeping only each run's outcome.
 
 A campaign or a sweep runs thousands of short simulations that differ in start, goal and
-obstacles only. :func:`run_batch` integrates them one after another in compiled code with one
-set of logs reused for all (:func:`cablerobot.core.integrator.run_closed_loop_into`) and
-reduces each run to an :class:`Outcomes` row while its logs are still in memory, so that a
-worker pays no Python work per run. Each run is the same computation, bit for bit, as
+obstacles only. :func:`run_batch` integrates them one after another in compiled code
+(:func:`cablerobot.core.integrator.run_closed_loop_into`), each run reduced to its
+:class:`~cablerobot.core.logs.RunExtremes` as it goes and logged into one row only, and
+keeps an :class:`Outcomes` row per run, so that a worker pays no Python work per run and
+writes no logs beyond its cache. Each run is the same computation, bit for bit, as
 :func:`cablerobot.core.integrator.run_closed_loop` on that run alone.
 """
 
@@ -13,7 +14,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .integrator import log_buffers, run_closed_loop_into
+from .integrator import run_closed_loop_into
+from .logs import extremes_buffers, log_buffers
 from .scene import Obstacles
 
 
@@ -55,60 +57,19 @@ def outcome_buffers(B):
 
 
 @njit(cache=True)
-def reduce_run(logs, k_end, out, b):
-    """Write row ``b`` of ``out`` from the logs' samples ``0 … k_end``.
-
-    The collision is named as :func:`cablerobot.simulation.summarize_obstacles` names it: at
-    the first sample with a clearance ≤ 0, the end-effector's nearest obstacle if the
-    end-effector touches one, else the (obstacle, cable) pair of least clearance (first in
-    C order on ties).
-    """
+def reduce_run(ext, last_pose, k_end, out, b):
+    """Write row ``b`` of ``out`` from a run's :class:`~cablerobot.core.logs.RunExtremes`
+    ``ext`` and the pose of its last valid sample ``k_end`` (nothing but ``k_end`` for −1)."""
     out.k_end[b] = k_end
     if k_end < 0:
         return
-    out.final_pose[b] = logs.X[k_end]
-    T = logs.T
-    lo = np.inf
-    for k in range(k_end + 1):
-        for i in range(T.shape[1]):
-            if T[k, i] < lo:
-                lo = T[k, i]
-    out.min_tension[b] = lo
-    ee, cab = logs.ee_clearance, logs.cable_clearance
-    m, n = cab.shape[1], cab.shape[2]
-    if m == 0:
-        return
-    lo_ee, lo_cab = np.inf, np.inf
-    first = -1
-    for k in range(k_end + 1):
-        hit = False
-        for j in range(m):
-            lo_ee = min(lo_ee, ee[k, j])
-            hit = hit or ee[k, j] <= 0.0
-            for i in range(n):
-                lo_cab = min(lo_cab, cab[k, j, i])
-                hit = hit or cab[k, j, i] <= 0.0
-        if hit and first < 0:
-            first = k
-    out.min_ee_clearance[b] = lo_ee
-    out.min_cable_clearance[b] = lo_cab
-    out.first_collision[b] = first
-    if first < 0:
-        return
-    j_ee = 0
-    for j in range(1, m):
-        if ee[first, j] < ee[first, j_ee]:
-            j_ee = j
-    if ee[first, j_ee] <= 0.0:
-        out.collision_obstacle[b] = j_ee
-        return
-    jb, ib = 0, 0
-    for j in range(m):
-        for i in range(n):
-            if cab[first, j, i] < cab[first, jb, ib]:
-                jb, ib = j, i
-    out.collision_obstacle[b] = jb
-    out.collision_cable[b] = ib
+    out.final_pose[b] = last_pose
+    out.min_tension[b] = ext.min_tension[0]
+    out.min_ee_clearance[b] = ext.min_ee_clearance[0]
+    out.min_cable_clearance[b] = ext.min_cable_clearance[0]
+    out.first_collision[b] = ext.first_collision[0]
+    out.collision_obstacle[b] = ext.collision_obstacle[0]
+    out.collision_cable[b] = ext.collision_cable[0]
 
 
 @njit(cache=True)
@@ -127,14 +88,17 @@ def run_batch(X0s, goals, plant, model_hat, dist, K, obstacles, avoid, loop):
     B = X0s.shape[0]
     n = plant.anchors.shape[0]
     m = obstacles.radius.shape[1]
-    logs = log_buffers(loop.n_steps + 1, n, m)  # one set for every run
+    # one row of logs for every run: each run reduces to its RunExtremes as it goes, and only
+    # its last sample's pose is read from the logs
+    logs = log_buffers(1, n, m)
+    ext = extremes_buffers()
     out = outcome_buffers(B)
     Xd0 = np.zeros(6)
     for b in range(B):
         obs = Obstacles(obstacles.radius[b], obstacles.wp_start[b], obstacles.wp_times[b],
                         obstacles.wp_points[b], obstacles.velocity_after[b])  # fmt: skip
         status, k_end = run_closed_loop_into(X0s[b], Xd0, plant, model_hat, dist, goals[b], K,
-                                             obs, avoid, loop, logs)  # fmt: skip
+                                             obs, avoid, loop, logs, ext)  # fmt: skip
         out.status[b] = status
-        reduce_run(logs, k_end, out, b)
+        reduce_run(ext, logs.X[0], k_end, out, b)
     return out

@@ -33,13 +33,12 @@ from .integrator import (
     STATUS_OK,
     STATUS_PLANT_SINGULAR,
     all_finite,
-    log_buffers,
-    record_sample,
     sample_stop,
     step_stop,
 )
 from .kinematics import cable_state
 from .linalg import matvec
+from .logs import log_buffers, record_sample
 from .motors import drum_speeds
 from .scene import clearances_into, geometry_buffers, scene_geometry_into
 from .sensors import (
@@ -63,7 +62,7 @@ class Digital(NamedTuple):
 
 
 class DigitalLogs(NamedTuple):
-    """Signals of the digital loop beside :class:`cablerobot.core.integrator.Logs`."""
+    """Signals of the digital loop beside :class:`cablerobot.core.logs.Logs`."""
 
     X_est: np.ndarray  #: (k, 6) pose the outer loop used (held between its updates)
     Xd_est: np.ndarray  #: (k, 6) its rate estimate

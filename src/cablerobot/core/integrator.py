@@ -31,6 +31,7 @@ from .avoidance import (
 from .control import control_work, feedback_linearization_into, give_way
 from .dynamics import dynamics_work
 from .kinematics import cable_state_buffers, cable_state_into
+from .logs import extremes_buffers, log_buffers, note_sample, record_row, reset_extremes
 from .motors import drum_motion_into, motor_torques_into
 from .plant import plant_work
 from .scene import clearances_of, geometry_buffers, scene_geometry_rotated_into
@@ -50,50 +51,6 @@ STATUS_DIVERGED = 7
 PITCH_JUMP = 0.5
 #: |θ| at which the run stops: P of Eq. (1) is singular at ±π/2 [rad]
 PITCH_STOP = np.pi / 2 - 1e-3
-
-
-@njit(cache=True, inline="always")
-def _row_into(log, k, x):
-    """``log[k] = x`` for a 1-D ``x``, as an explicit loop (numba's row assignment is slower)."""
-    for i in range(x.shape[0]):
-        log[k, i] = x[i]
-
-
-@njit(cache=True, inline="always")
-def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, ce, cc):
-    """Write row ``k`` of every log (``ce``, ``cc``: the clearances, shape (m,), (m, n);
-    ``work``: the avoidance law's :class:`~cablerobot.core.avoidance.AvoidWork`)."""
-    record_row(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work.ee_active,
-               work.cable_active, work.setpoints, ce, cc)  # fmt: skip
-
-
-@njit(cache=True, inline="always")
-def record_row(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, ee_active, cable_active,
-               setpoints, ce, cc):  # fmt: skip
-    """:func:`record_sample` with the avoidance flags and set points passed as arrays.
-
-    Explicit loops and no structure beyond ``logs``: numba's row assignments and the
-    reference counts of a whole :class:`~cablerobot.core.avoidance.AvoidWork` cost the hot
-    loop about 150 ns per sample (measured on this function alone).
-    """
-    _row_into(logs.X, k, X)
-    _row_into(logs.Xd, k, Xd)
-    _row_into(logs.Xdd, k, Xdd)
-    _row_into(logs.q, k, q)
-    _row_into(logs.T, k, T)
-    _row_into(logs.T_cmd, k, Tc)
-    _row_into(logs.tau, k, tau)
-    _row_into(logs.omega, k, omega)
-    logs.wrench_residual[k] = residual
-    m, n = cc.shape
-    for j in range(m):
-        logs.ee_clearance[k, j] = ce[j]
-        logs.ee_active[k, j] = ee_active[j]
-        for i in range(n):
-            logs.cable_clearance[k, j, i] = cc[j, i]
-            logs.cable_active[k, j, i] = cable_active[j, i]
-        for i in range(3):
-            logs.setpoints[k, j, i] = setpoints[j, i]
 
 
 @njit(cache=True, inline="always")
@@ -139,35 +96,6 @@ class Loop(NamedTuple):
     stop_on_collision: bool  #: stop at the first sample with a clearance ≤ 0
 
 
-class Logs(NamedTuple):
-    """Every signal of a run, one row per sample (``n_steps + 1`` rows; see ``k_end``)."""
-
-    X: np.ndarray  #: (k, 6) pose [m, rad]
-    Xd: np.ndarray  #: (k, 6) pose rate [m/s, rad/s]
-    Xdd: np.ndarray  #: (k, 6) pose acceleration [m/s², rad/s²]
-    q: np.ndarray  #: (k, n) cable lengths [m]
-    T: np.ndarray  #: (k, n) plant cable tensions [N]
-    T_cmd: np.ndarray  #: (k, n) commanded tensions [N]
-    tau: np.ndarray  #: (k, n) motor torques [N·m]
-    omega: np.ndarray  #: (k, n) drum speeds β̇ [rad/s]
-    ee_clearance: np.ndarray  #: (k, m) signed end-effector clearance to each obstacle [m]
-    cable_clearance: np.ndarray  #: (k, m, n) signed clearance of each cable [m]
-    ee_active: np.ndarray  #: (k, m) 1.0 where the end-effector term acted
-    cable_active: np.ndarray  #: (k, m, n) 1.0 where a cable term acted
-    setpoints: np.ndarray  #: (k, m, 3) temporary set points (NaN when inactive) [m]
-    wrench_residual: np.ndarray  #: (k,) ‖S_Jᵀ T_cmd + w‖ where the wrench was infeasible, else 0
-
-
-@njit(cache=True)
-def log_buffers(n_rows, n, m):
-    """Uninitialised :class:`Logs` for ``n_rows`` samples, ``n`` cables, ``m`` obstacles."""
-    return Logs(np.empty((n_rows, 6)), np.empty((n_rows, 6)), np.empty((n_rows, 6)),
-                np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, n)),
-                np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, m)),
-                np.empty((n_rows, m, n)), np.zeros((n_rows, m)), np.zeros((n_rows, m, n)),
-                np.full((n_rows, m, 3), np.nan), np.zeros(n_rows))  # fmt: skip
-
-
 def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop):
     """Simulate the regulated robot from ``(X0, Ẋ0)`` for ``loop.n_steps`` steps.
 
@@ -204,14 +132,20 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
     """
     logs = log_buffers(loop.n_steps + 1, plant.anchors.shape[0], obstacles.radius.shape[0])
     status, k = run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid,
-                                     loop, logs)  # fmt: skip
+                                     loop, logs, extremes_buffers())  # fmt: skip
     return status, k, logs
 
 
 @njit(cache=True)
-def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop, logs):
-    """:func:`run_closed_loop` into given logs (``n_steps + 1`` rows or more, rewritten);
+def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop, logs,
+                         ext):  # fmt: skip
+    """:func:`run_closed_loop` into given logs, and its :class:`RunExtremes` into ``ext``;
     returns ``status, k_end``.
+
+    Sample ``k`` is logged in row ``k % rows`` (``rows`` the logs' length): logs of
+    ``n_steps + 1`` rows or more keep the whole run; fewer keep its last ``rows`` samples (a
+    ring), which is all a batch that reads ``ext`` needs (a few kilobytes in the cache instead
+    of megabytes written at every run).
 
     The step allocates nothing (unless the guarded law gives way): its buffers are made once
     per call (:mod:`cablerobot.core.step`), so that a batch of runs
@@ -242,6 +176,8 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
     status = STATUS_OK
     avoid_any = (avoid.ee_on or avoid.cables_on) and n_obs > 0
     smoothed = False  # the guarded law's command low-pass acted at the last control step
+    rows = logs.X.shape[0]
+    reset_extremes(ext)
     k = 0
     while True:
         cable_state_into(X, Xd, plant.anchors, plant.attachments, cs, True)
@@ -296,8 +232,9 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
         if n_obs > 0:
             clearances_of(X, geometry.centers, geometry.dist, obstacles.radius, avoid.ee_radius, ce,
                           cc)  # fmt: skip
-        record_row(logs, k, X, Xd, a, cs.q, T, Tc, tau_log, omega, residual, work.ee_active,
-                   work.cable_active, work.setpoints, ce, cc)  # fmt: skip
+        record_row(logs, k % rows, X, Xd, a, cs.q, T, Tc, tau_log, omega, residual,
+                   work.ee_active, work.cable_active, work.setpoints, ce, cc)  # fmt: skip
+        note_sample(ext, k, T, ce, cc)
         status = sample_stop(loop, n_obs, ce, cc, T)
         if status != STATUS_OK or k == n_steps:
             break
