@@ -139,8 +139,8 @@ def run_closed_loop(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid
 @njit(cache=True)
 def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop, logs,
                          ext):  # fmt: skip
-    """:func:`run_closed_loop` into given logs, and its :class:`RunExtremes` into ``ext``;
-    returns ``status, k_end``.
+    """:func:`run_closed_loop` into given logs, and its running extremes into ``ext`` (a
+    :class:`~cablerobot.core.logs.RunExtremes`); returns ``status, k_end``.
 
     Sample ``k`` is logged in row ``k % rows`` (``rows`` the logs' length): logs of
     ``n_steps + 1`` rows or more keep the whole run; fewer keep its last ``rows`` samples (a
