@@ -214,13 +214,20 @@ def test_command_low_pass_starts_from_the_command_and_keeps_every_limit():
     assert av.smooth_command_into(avoid, True, 1e-3, T, np.zeros(6), work, False)
     np.testing.assert_array_equal(T, first)  # the first sample where the law acts passes
     smoothed, lo, hi = True, np.inf, -np.inf
+    raw_steps, steps, last_raw, last = 0.0, 0.0, first.copy(), first.copy()
     for _ in range(200):
         # commands within [1, 40] N (the floor and a limit): so is every filtered one
-        T = rng.uniform(1.0, 40.0, 6)
+        raw = rng.uniform(1.0, 40.0, 6)
+        T = raw.copy()
         smoothed = av.smooth_command_into(avoid, True, 1e-3, T, np.zeros(6), work, smoothed)
         lo, hi = min(lo, T.min()), max(hi, T.max())
+        raw_steps += np.abs(raw - last_raw).sum()
+        steps += np.abs(T - last).sum()
+        last_raw, last = raw, T
     assert 1.0 <= lo and hi <= 40.0
-    assert hi - lo < 30.0  # and it did smooth: random draws alone would span almost 39 N
+    # and it did smooth: with β = 1/3 each step moves a third of the way to the new command,
+    # about a third of the raw draws' sample-to-sample variation
+    assert steps < 0.5 * raw_steps
 
 
 @pytest.mark.parametrize(
