@@ -95,10 +95,10 @@ def test_no_valid_sample_leaves_the_row_empty():
     assert out.first_collision[0] == -1
 
 
-def test_a_ring_of_logs_keeps_the_last_samples_and_the_same_run(icasbot):
+def test_a_ring_of_logs_keeps_the_last_samples_and_the_same_run(campaign_cases):
     # logs shorter than the run hold its last samples, row k % rows; the run itself and its
     # extremes are the same as with whole logs
-    sc = camp.case_scenario(camp.draw_cases(1)[0]).with_changes(duration=0.2)
+    sc = camp.case_scenario(campaign_cases[0]).with_changes(duration=0.2)
     args = (sc.start, np.zeros(6), sc.robot.model(sc.payload),
             sc.robot.model(sc.model_payload, mass=sc.model_mass), sc.distribution(),
             sc.goal, sc.regulator.gain(), sc.packed_obstacles(), sc.packed_avoidance(True),
