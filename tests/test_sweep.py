@@ -85,7 +85,9 @@ def test_a_sweep_on_a_dask_local_cluster_gives_the_local_pools_table(tmp_path):
 
 
 def test_killing_a_sweep_half_way_and_resuming_gives_the_uninterrupted_table(tmp_path):
-    spec_path = _spec(tmp_path, duration=1.0, n=4)  # 8 runs
+    # 8 runs of 20 s (about 0.1 s each to compute): long enough against the 10 ms polling
+    # that the kill lands mid-sweep (with 1 s runs a fast machine finished all eight first)
+    spec_path = _spec(tmp_path, duration=20.0, n=4)
     whole = tmp_path / "whole"
     assert main(["sweep", str(spec_path), "--out", str(whole), "--workers", "1",
                  "--no-progress", "--no-figures"]) == 0  # fmt: skip
@@ -98,7 +100,7 @@ def test_killing_a_sweep_half_way_and_resuming_gives_the_uninterrupted_table(tmp
     while time.time() < deadline:
         if ckpt.exists() and ckpt.read_text().count("\n") >= 4:  # header and 3 runs
             break
-        time.sleep(0.05)
+        time.sleep(0.01)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     done = ckpt.read_text().count("\n") - 1
