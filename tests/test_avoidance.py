@@ -144,7 +144,8 @@ def test_guarded_rows_hold_at_the_command_so_the_give_way_starts_without_a_jump(
     # the give way penalises the rows its result crosses; a row the guarded command itself broke
     # (a later threat's guard, a fade-in weight) made the command jump the moment a tension
     # first touched the floor (0.3 m/s² in one sample on a campaign case)
-    from cablerobot.core.control import feedback_linearization, give_way
+    from cablerobot.core.control import feedback_linearization
+    from cablerobot.core.give_way import give_way
     from cablerobot.core.kinematics import cable_state
 
     sc = cr.load_scenario("sec32-ee-o1")

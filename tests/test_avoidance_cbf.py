@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 
 import cablerobot as cr
 from cablerobot.core.avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
-from cablerobot.core.control import feedback_linearization, give_way
+from cablerobot.core.control import feedback_linearization
+from cablerobot.core.give_way import give_way
 from cablerobot.core.kinematics import cable_state
 from cablerobot.core.rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 from cablerobot.core.scene import scene_geometry

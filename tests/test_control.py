@@ -6,8 +6,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cablerobot as cr
-from cablerobot.core.control import feedback_linearization, tension_feasible_command
-from cablerobot.core.linalg import lower_bounded_lsq
+from cablerobot.core.control import feedback_linearization
+from cablerobot.core.give_way import tension_feasible_command
+from cablerobot.core.linalg import box_lsq, box_lsq_into, box_work, lower_bounded_lsq
 from cablerobot.core.tension_distribution import METHOD_EXACT, Distribution
 
 vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
@@ -42,6 +43,26 @@ def test_lower_bounded_lsq_matches_scipy(seed):
     ref = lsq_linear(A, A @ x0, bounds=(lb, np.inf), tol=1e-12).x
     assert ok and np.all(x >= lb)
     np.testing.assert_allclose(x, ref, atol=1e-7)
+
+
+def test_box_lsq_into_reuses_its_buffers_without_carrying_state():
+    # one BoxWork serves problem after problem (the give-way's passes): each answer must be
+    # the fresh solver's, bit for bit, whatever the previous problem left in the buffers
+    rng = np.random.default_rng(3)
+    bw = box_work(6)
+    fixed_seen = 0
+    for _ in range(40):
+        A = rng.normal(size=(6, 6)) + 2 * np.eye(6)
+        H = A.T @ A
+        x0 = rng.normal(size=6)
+        lb = rng.normal(size=6) * 0.5
+        ub = lb + rng.uniform(0.1, 2.0, size=6)
+        ok = box_lsq_into(H, x0, lb, ub, bw)
+        x, ok_fresh = box_lsq(H, x0, lb, ub)
+        assert ok == ok_fresh
+        np.testing.assert_array_equal(bw.x, x)
+        fixed_seen += int(np.sum(bw.fixed))
+    assert fixed_seen > 0  # the draws did bind bounds, so the reset of the set was exercised
 
 
 def test_tension_feasible_command_keeps_the_floor_and_is_the_nearest():
@@ -93,7 +114,7 @@ def test_tension_feasible_command_always_keeps_the_floor(seed):
 def test_tension_feasible_command_keeps_the_approach_limits():
     # the limit forbids giving way along +x (towards an obstacle): it is a penalty, so the
     # answer is the minimiser of the penalised problem, which gives way less than without it
-    from cablerobot.core.control import PENALTY_WEIGHT
+    from cablerobot.core.give_way import PENALTY_WEIGHT
 
     robot = cr.load_robot("icasbot")
     model = robot.model(1.0)

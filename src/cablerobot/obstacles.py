@@ -143,7 +143,7 @@ class AvoidanceSettings:
     tension_floor : float
         Near an obstacle the guarded law never commands a tension below this [N]: a command
         that would is replaced by the nearest one that does not and still keeps every approach
-        bound (:func:`cablerobot.core.control.tension_feasible_command`).
+        bound (:func:`cablerobot.core.give_way.tension_feasible_command`).
     alpha_cap : float, optional
         Paper's law only: the largest offset ``α(d)`` of a temporary set point [m] (None: as
         printed, uncapped; the guarded law always caps it at ``RR``).

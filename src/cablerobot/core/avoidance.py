@@ -18,7 +18,8 @@ from numba import njit
 from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
 from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
-from .control import PENALTY_WEIGHT, add_regulator_input, breaks_rows
+from .control import add_regulator_input
+from .give_way import PENALTY_WEIGHT, breaks_rows
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 from .vec3 import norm, sub, vec
 
@@ -125,7 +126,7 @@ def avoidance_input_into(X, Xd, X_start, X_goal, K, anchors, obstacles, avoid, g
         Some obstacle is within a safety sphere (an avoidance law acted).
     n_bound : int
         Approach bounds in use, for
-        :func:`cablerobot.core.control.tension_feasible_command` (0 for the paper's law).
+        :func:`cablerobot.core.give_way.tension_feasible_command` (0 for the paper's law).
     """
     m = obstacles.radius.shape[0]
     main_signal_into(X, Xd, X_goal, K, work.u, work.u_main, work.ee_active, work.cable_active,
@@ -211,8 +212,9 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
 @njit(cache=True)
 def must_give_way(avoid, near, T_u, work, n_bound):
     """True where the command ``work.u`` (tensions ``T_u``) must give way
-    (:func:`cablerobot.core.control.give_way`): near an obstacle, under the guarded law where a
-    tension falls below the floor, under the barrier filter also where a barrier row is broken.
+    (:func:`cablerobot.core.give_way.give_way_into`): near an obstacle, under the guarded law
+    where a tension falls below the floor, under the barrier filter also where a barrier row is
+    broken.
     """
     if not near or avoid.law == LAW_PAPER:
         return False

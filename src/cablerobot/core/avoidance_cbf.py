@@ -26,7 +26,7 @@ Without that term the error acts on the barrier as a constant push of ``Δ / k²
 The guarded law's input (:mod:`cablerobot.core.avoidance_guarded`) is the nominal command, its
 approach bounds soft rows; the barrier rows are added with a weight ``BARRIER_WEIGHT`` times the
 command's and the tension floor as a hard bound, and the command actually sent is the solution
-of that small QP (:func:`cablerobot.core.control.give_way`), computed only where the nominal
+of that small QP (:func:`cablerobot.core.give_way.give_way_into`), computed only where the nominal
 command breaks a barrier row or the floor.
 
 Derivatives: with ``r`` from the obstacle centre ``c`` to the nearest point ``q`` of the part,

@@ -30,7 +30,7 @@ that the paper's law shows on a suspended robot:
    flipping where the goal lies opposite the anchors' side;
 7. a command that would need a tension below the floor is replaced by the nearest one that
    does not and that still keeps every threat's approach bound (as a penalty ten times
-   the command's weight: :func:`cablerobot.core.control.tension_feasible_command`): a
+   the command's weight: :func:`cablerobot.core.give_way.tension_feasible_command`): a
    suspended robot brakes an upward approach only as fast as gravity allows, so the
    command gives way in the other directions and in orientation, not towards the obstacle.
 """

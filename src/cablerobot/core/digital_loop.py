@@ -25,8 +25,9 @@ import numpy as np
 from numba import njit
 
 from .avoidance import avoidance_input_into, avoidance_workspace, must_give_way
-from .control import feedback_linearization_given, give_way
+from .control import feedback_linearization_given
 from .drive import CABLE_RIGID, derivative, drum_side, duty_for, motor_torque
+from .give_way import give_way
 from .integrator import (
     STATUS_CONTROLLER_SINGULAR,
     STATUS_NONFINITE,

@@ -28,8 +28,9 @@ from .avoidance import (
     must_give_way,
     smooth_command_into,
 )
-from .control import control_work, feedback_linearization_into, give_way
+from .control import control_work, feedback_linearization_into
 from .dynamics import dynamics_work
+from .give_way import give_way_into, give_way_work
 from .kinematics import cable_state_buffers, cable_state_into
 from .logs import extremes_buffers, log_buffers, note_sample, record_row, reset_extremes
 from .motors import drum_motion_into, motor_torques_into
@@ -147,7 +148,7 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
     ring), which is all a batch that reads ``ext`` needs (a few kilobytes in the cache instead
     of megabytes written at every run).
 
-    The step allocates nothing (unless the guarded law gives way): its buffers are made once
+    The step allocates nothing: its buffers are made once
     per call (:mod:`cablerobot.core.step`), so that a batch of runs
     (:mod:`cablerobot.core.batch`) reuses one set of logs.
     """
@@ -155,10 +156,11 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
     n_steps = loop.n_steps
     n = plant.anchors.shape[0]
     n_obs = obstacles.radius.shape[0]
-    # buffers reused at every sample: nothing below allocates unless the guarded law gives way
+    # buffers reused at every sample: nothing below allocates
     cs, cs_stage = cable_state_buffers(n), cable_state_buffers(n)  # the sample's, a stage's
     rk, dw, pw, cw = rk4_work(n), dynamics_work(), plant_work(n), control_work(n)
     work = avoidance_workspace(n_obs, n)
+    gw = give_way_work(n, work.limits.shape[0])
     geometry = geometry_buffers(n_obs, n)
     ce = np.empty(n_obs)
     cc = np.empty((n_obs, n))
@@ -201,13 +203,11 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
             if okc and must_give_way(avoid, near, Tc, work, n_bound):
                 # near an obstacle the guarded law never asks a cable to push (below the floor);
                 # the barrier filter also keeps every barrier row
-                _, Tg, taug, _, okc, residual = give_way(
-                    X, Xd, work.u, Tc, tau, residual, model_hat, dist, avoid.tension_floor,
-                    work.metric, work.limits, work.bounds, work.weights, n_bound, cs.S, cs.bias,
+                _, okc, residual = give_way_into(
+                    work.u, Tc, residual, model_hat, dist, avoid.tension_floor, work.metric,
+                    work.limits, work.bounds, work.weights, n_bound, Xd, cs.S, cs.P, cs.Pd,
+                    cs.bias, gw, cw, Tc, tau,
                 )  # fmt: skip
-                for i in range(n):
-                    Tc[i] = Tg[i]
-                    tau[i] = taug[i]
             smoothed = okc and smooth_command_into(avoid, near, dt * ctrl_every, Tc, tau, work,
                                                    smoothed)  # fmt: skip
             if not okc:

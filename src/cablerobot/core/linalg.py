@@ -4,6 +4,8 @@
 simulation loop with no record of where it failed; these return ``ok = False`` instead.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -37,7 +39,14 @@ def solve(A, b):
 def solve_into(A, b, x, M):
     """:func:`solve` with the solution written into ``x`` and ``M`` (same shape as ``A``) as
     the elimination's scratch; allocates nothing. Returns ``ok``."""
-    m = A.shape[0]
+    return solve_leading_into(A, b, x, M, A.shape[0])
+
+
+@njit(cache=True, inline="always")
+def solve_leading_into(A, b, x, M, m):
+    """:func:`solve_into` on the leading ``m × m`` block of ``A`` and the first ``m`` entries of
+    ``b``, ``x`` and rows and columns of ``M`` (buffers sized for the largest system, reused
+    for smaller ones). Returns ``ok``."""
     for i in range(m):
         x[i] = b[i]
         for j in range(m):
@@ -170,9 +179,41 @@ def box_lsq(H, x0, lb, ub):
     ([0.0, 1.0], True)
     """
     n = x0.shape[0]
-    x = np.empty(n)
-    fixed = np.zeros(n, np.bool_)
+    bw = box_work(n)
+    ok = box_lsq_into(H, x0, lb, ub, bw)
+    return bw.x, ok
+
+
+class BoxWork(NamedTuple):
+    """Scratch of :func:`box_lsq_into` for problems of up to ``n`` variables (:func:`box_work`)."""
+
+    x: np.ndarray  #: (n,) the iterate; the minimiser on return
+    fixed: np.ndarray  #: (n,) bool, the variables held at a bound
+    g: np.ndarray  #: (n,) gradient H (x − x₀)
+    p: np.ndarray  #: (n,) step
+    free: np.ndarray  #: (n,) int, indices of the free variables
+    Hf: np.ndarray  #: (n, n) H over the free variables
+    gf: np.ndarray  #: (n,) −g over them
+    pf: np.ndarray  #: (n,) the step over them
+    lu: np.ndarray  #: (n, n) elimination scratch
+
+
+@njit(cache=True)
+def box_work(n):
+    """An uninitialised :class:`BoxWork` for up to ``n`` variables."""
+    return BoxWork(np.empty(n), np.zeros(n, np.bool_), np.empty(n), np.empty(n),
+                   np.empty(n, np.int64), np.empty((n, n)), np.empty(n), np.empty(n),
+                   np.empty((n, n)))  # fmt: skip
+
+
+@njit(cache=True)
+def box_lsq_into(H, x0, lb, ub, bw):
+    """:func:`box_lsq` with the scratch ``bw`` (:class:`BoxWork` of ``x0``'s size): the
+    minimiser is left in ``bw.x``; returns ``ok``. Allocates nothing."""
+    n = x0.shape[0]
+    x, fixed, g, p, free = bw.x, bw.fixed, bw.g, bw.p, bw.free
     for i in range(n):
+        fixed[i] = False
         if x0[i] < lb[i]:
             x[i] = lb[i]
             fixed[i] = True
@@ -182,28 +223,37 @@ def box_lsq(H, x0, lb, ub):
         else:
             x[i] = x0[i]
     for _ in range(4 * n):
-        g = matvec(H, x - x0)
-        free = np.flatnonzero(~fixed)
-        nf = free.shape[0]
-        p = np.zeros(n)
+        for i in range(n):
+            s = 0.0
+            for j in range(n):
+                s += H[i, j] * (x[j] - x0[j])
+            g[i] = s
+        nf = 0
+        for i in range(n):
+            p[i] = 0.0
+            if not fixed[i]:
+                free[nf] = i
+                nf += 1
         if nf > 0:
-            Hf = np.empty((nf, nf))
-            gf = np.empty(nf)
+            Hf, gf, pf = bw.Hf, bw.gf, bw.pf
             for a in range(nf):
                 gf[a] = -g[free[a]]
                 for b in range(nf):
                     Hf[a, b] = H[free[a], free[b]]
-            pf, ok = solve(Hf, gf)
-            if not ok:
-                return x, False
+            if not solve_leading_into(Hf, gf, pf, bw.lu, nf):
+                return False
             for a in range(nf):
                 p[free[a]] = pf[a]
         step = 0.0
+        big_x = 0.0
+        big_g = 0.0
         for i in range(n):
             step = max(step, abs(p[i]))
-        if step <= 1e-12 * (1.0 + np.abs(x).max()):
+            big_x = max(big_x, abs(x[i]))
+            big_g = max(big_g, abs(g[i]))
+        if step <= 1e-12 * (1.0 + big_x):
             worst = -1
-            mu = -1e-12 * (1.0 + np.abs(g).max())
+            mu = -1e-12 * (1.0 + big_g)
             for i in range(n):
                 # the multiplier of a bound: g at a lower bound, −g at an upper one, must be ≥ 0
                 gi = g[i] if x[i] == lb[i] else -g[i]
@@ -211,7 +261,7 @@ def box_lsq(H, x0, lb, ub):
                     mu = gi
                     worst = i
             if worst < 0:
-                return x, True
+                return True
             fixed[worst] = False
             continue
         alpha = 1.0
@@ -232,4 +282,4 @@ def box_lsq(H, x0, lb, ub):
         if block >= 0:
             x[block] = lb[block] if p[block] < 0.0 else ub[block]
             fixed[block] = True
-    return x, False
+    return False

@@ -1,0 +1,277 @@
+"""The tension-feasible give-way: the command nearest a wanted one that keeps the floor.
+
+Near an obstacle the guarded law (:mod:`cablerobot.core.avoidance_guarded`) never asks a cable
+to pull less than a floor, and the barrier filter (:mod:`cablerobot.core.avoidance_cbf`) also
+keeps its barrier rows. Where the wanted command breaks one of these, :func:`give_way_into`
+finds the command that replaces it: a small penalised QP in the tensions, solved with the
+buffers of a :class:`GiveWayWork` made once per run, so that a control step that gives way
+allocates nothing. :func:`give_way` and :func:`tension_feasible_command` are the same with
+fresh buffers, for callers outside the hot loop.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .control import control_work, feedback_linearization_given, feedback_linearization_into
+from .dynamics import rotational_inertia_into
+from .kinematics import cable_state
+from .linalg import BoxWork, box_lsq_into, box_work, solve_into
+from .rotation import euler_rate_matrix, euler_rate_matrix_dot
+
+#: weight of a crossed limit in :func:`tension_feasible_command`, against 1 for the command
+#: (10 to 100 give the same campaign rate; 1e4, a near-hard limit, lets the give-way run the
+#: robot out of its workspace more often)
+PENALTY_WEIGHT = 10.0
+
+
+class GiveWayWork(NamedTuple):
+    """Buffers of :func:`give_way_into` for ``n`` cables, ``k`` rows (:func:`give_way_work`)."""
+
+    N: np.ndarray  #: (6, n) −D̂⁻¹ S_Jᵀ: how the tensions move the command, v = u + N (T − T_u)
+    H0: np.ndarray  #: (n, n) Nᵀ W N, the command's metric in the tensions
+    G: np.ndarray  #: (k, n) row j: E_j N, how the tensions move E_j·v
+    H: np.ndarray  #: (n, n) H0 plus the penalties of a pass
+    f: np.ndarray  #: (n,) their linear term
+    d0: np.ndarray  #: (n,) a pass's unconstrained minimiser in d = T − T_u [N]
+    lb: np.ndarray  #: (n,) floor − T_u, the lower bound on d [N]
+    ub: np.ndarray  #: (n,) +inf (no upper bound)
+    v: np.ndarray  #: (6,) the command found [m/s², rad/s²]
+    crossed: np.ndarray  #: (k,) bool, the rows a pass penalises
+    lu: np.ndarray  #: (n, n) elimination scratch
+    box: BoxWork  #: scratch of the bounded least squares
+
+
+@njit(cache=True)
+def give_way_work(n, k):
+    """A :class:`GiveWayWork` for ``n`` cables and up to ``k`` rows."""
+    return GiveWayWork(np.empty((6, n)), np.empty((n, n)), np.empty((k, n)), np.empty((n, n)),
+                       np.empty(n), np.empty(n), np.empty(n), np.full(n, np.inf), np.empty(6),
+                       np.zeros(k, np.bool_), np.empty((n, n)), box_work(n))  # fmt: skip
+
+
+@njit(cache=True)
+def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bound):
+    """The command nearest to ``u`` whose commanded tensions all stay at or above ``floor``.
+
+    Commanded tensions are affine in the commanded acceleration (Eq. (6)):
+    ``T(v) = T_u + S_J⁻ᵀ D̂ (u − v)``, so ``v(T) = u − D̂⁻¹ S_Jᵀ (T − T_u)``, and every tension
+    vector ``T ≥ floor`` has a command. The one returned minimises
+
+        (v − u)ᵀ W (v − u) + w Σ_j max(0, E_j·v − bound_j)²,
+
+    ``w = PENALTY_WEIGHT`` (one per row in :func:`give_way`): the rows ``E_j v ≤ bound_j``
+    (which ``u`` keeps) are limits the command must not cross to become feasible, such as the
+    approach bounds of the avoidance law. They are penalties of weight ``w`` against 1 for the
+    command, not constraints: braking may itself need a slack cable, and a limit too costly to
+    keep exactly is partly given up.
+    Each pass solves a bounded least-squares problem in ``T``
+    (:func:`cablerobot.core.linalg.lower_bounded_lsq`) with the penalties of the rows the
+    previous pass crossed, until that set repeats. Where ``T_u`` already keeps the floor, ``u``
+    is returned unchanged.
+
+    Parameters
+    ----------
+    X, Xd : ndarray, shape (6,)
+    u : ndarray, shape (6,)
+        Wanted pose acceleration [m/s², rad/s²].
+    model_hat : Model
+        The controller's model.
+    dist : Distribution
+        Tension distribution (see :func:`feedback_linearization`).
+    floor : float
+        Smallest commanded tension [N].
+    W : ndarray, shape (6, 6)
+        Symmetric positive-definite metric of the acceleration error.
+    E : ndarray, shape (k, 6)
+    bound : ndarray, shape (k,)
+        Limits ``E_j v ≤ bound_j`` on the command; only the first ``n_bound`` rows are used.
+
+    Returns
+    -------
+    v : ndarray, shape (6,)
+        The command.
+    T, tau : ndarray, shape (n,)
+        Its tensions [N] and motor torques [N·m] (Eq. (6)).
+    changed : bool
+        True if ``u`` had to give way.
+    ok : bool
+        False if ``S_J`` or ``D̂`` is singular.
+    residual : float
+        Wrench error of the returned command's tensions (see :func:`feedback_linearization`).
+    """
+    _, S, bias = cable_state(X, Xd, model_hat.anchors, model_hat.attachments)
+    T_u, tau_u, ok, res_u = feedback_linearization_given(X, Xd, u, model_hat, dist, S, bias)
+    if not ok or T_u.min() >= floor:
+        return u, T_u, tau_u, False, ok, res_u
+    weights = np.full(max(n_bound, 1), PENALTY_WEIGHT)
+    return give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, weights,
+                    n_bound, S, bias)  # fmt: skip
+
+
+@njit(cache=True)
+def breaks_rows(u, E, bound, weights, n_bound, min_weight):
+    """True if ``u`` breaks a row ``E_j·u ≤ bound_j`` (``j < n_bound``) of weight ≥
+    ``min_weight``, beyond round-off."""
+    for j in range(n_bound):
+        if weights[j] < min_weight:
+            continue
+        e = 0.0
+        for k in range(6):
+            e += E[j, k] * u[k]
+        if e > bound[j] + 1e-9 * (1.0 + abs(bound[j])):
+            return True
+    return False
+
+
+@njit(cache=True)
+def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, weights, n_bound,
+             S, bias):  # fmt: skip
+    """:func:`give_way_into` with fresh buffers, at the state ``(X, Ẋ)``; the returns of
+    :func:`tension_feasible_command` (``v`` is ``u``'s values where nothing gave way)."""
+    n = T_u.shape[0]
+    T = T_u.copy()
+    tau = tau_u.copy()
+    gw = give_way_work(n, max(n_bound, 1))
+    o, od = X[3:6], Xd[3:6]
+    changed, ok, residual = give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound,
+                                          weights, n_bound, Xd, S, euler_rate_matrix(o),
+                                          euler_rate_matrix_dot(o, od), bias, gw, control_work(n),
+                                          T, tau)  # fmt: skip
+    return gw.v.copy(), T, tau, changed, ok, residual
+
+
+@njit(cache=True)
+def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n_bound, Xd, S, P,
+                  Pd, bias, gw, cw, T, tau):  # fmt: skip
+    """The part of :func:`tension_feasible_command` after ``u``'s own tensions ``T_u``
+    (residual ``res_u``) were computed, into buffers: allocates nothing.
+
+    Row ``j``'s penalty weighs ``weights[j]`` against the command's 1 (the barrier rows of
+    :mod:`cablerobot.core.avoidance_cbf` much more than the guarded law's approach bounds).
+    The loops compute ``T_u`` into their buffers and call this only where it is needed: where
+    ``T_u`` crosses the floor, or (barrier filter) ``u`` breaks a barrier row.
+
+    Parameters
+    ----------
+    u : ndarray, shape (6,)
+        Wanted pose acceleration [m/s², rad/s²].
+    T_u : ndarray, shape (n,)
+        Its commanded tensions [N] (may be ``T`` itself: read before ``T`` is written).
+    res_u : float
+        Its wrench residual.
+    model_hat, dist, floor, W, E, bound, weights, n_bound
+        As in :func:`tension_feasible_command` (``weights``: each row's penalty weight).
+    Xd : ndarray, shape (6,)
+        Pose rate.
+    S, P, Pd, bias : ndarray
+        ``S_J``, the Euler-rate map, its rate and ``Ṡ_J Ẋ`` at the state (a
+        :class:`~cablerobot.core.kinematics.CableState`).
+    gw : GiveWayWork
+        Buffers; ``gw.v`` is written with the command found (``u`` where none was).
+    cw : ControlWork
+        Scratch of the feedback linearization of that command.
+    T, tau : ndarray, shape (n,)
+        Written with its tensions [N] and torques [N·m] (Eq. (6)); left as they were where
+        ``ok`` is False.
+
+    Returns
+    -------
+    changed : bool
+        True if ``u`` gave way.
+    ok : bool
+        False if ``S_J`` or ``D̂`` is singular.
+    residual : float
+        Wrench error of the returned command's tensions.
+    """
+    n = T_u.shape[0]
+    N, H0, G, H, f, d0, lb, v, crossed = (
+        gw.N,
+        gw.H0,
+        gw.G,
+        gw.H,
+        gw.f,
+        gw.d0,
+        gw.lb,
+        gw.v,
+        gw.crossed,
+    )
+    for k in range(6):
+        v[k] = u[k]
+    # N = −D̂⁻¹ S_Jᵀ column by column, with D̂ = blockdiag(m I, Pᵀ I P) (Eq. (1))
+    dw = cw.dynamics
+    rotational_inertia_into(P, model_hat.inertia, dw.IP, dw.rot)
+    for i in range(n):
+        for k in range(3):
+            N[k, i] = -S[i, k] / model_hat.mass
+            dw.rhs3[k] = -S[i, 3 + k]
+        if not solve_into(dw.rot, dw.rhs3, dw.x3, dw.lu):
+            return False, False, res_u
+        for k in range(3):
+            N[3 + k, i] = dw.x3[k]
+    for a in range(n):
+        for b in range(n):
+            h = 0.0
+            for k in range(6):
+                for q in range(6):
+                    if W[k, q] != 0.0:  # W is diagonal in use; a zero term adds nothing
+                        h += N[k, a] * W[k, q] * N[q, b]
+            H0[a, b] = h
+    if n > 6:
+        # redundant cables: many tension vectors give one command; a vanishing pull to T_u
+        # makes the minimiser unique (H0 alone has rank 6)
+        tr = 0.0
+        for a in range(n):
+            tr += H0[a, a]
+        for a in range(n):
+            H0[a, a] += 1e-9 * tr / n
+    for j in range(n_bound):
+        crossed[j] = False
+        for a in range(n):
+            s = 0.0
+            for k in range(6):
+                s += E[j, k] * N[k, a]
+            G[j, a] = s
+    for a in range(n):
+        lb[a] = floor - T_u[a]  # in d = T − T_u
+    d = gw.box.x
+    # semismooth Newton on the one-sided penalties: each pass penalises exactly the limits the
+    # previous pass crossed, until that set repeats (a convex piecewise-quadratic problem)
+    for _ in range(2 * n_bound + 2):
+        for a in range(n):
+            f[a] = 0.0
+            for b in range(n):
+                H[a, b] = H0[a, b]
+        for j in range(n_bound):
+            if crossed[j]:
+                s_j = bound[j]
+                for k in range(6):
+                    s_j -= E[j, k] * u[k]
+                for a in range(n):
+                    f[a] += weights[j] * s_j * G[j, a]
+                    for b in range(n):
+                        H[a, b] += weights[j] * G[j, a] * G[j, b]
+        if not solve_into(H, f, d0, gw.lu):
+            for k in range(6):
+                v[k] = u[k]
+            return False, False, res_u
+        box_lsq_into(H, d0, lb, gw.ub, gw.box)  # feasible even where not converged
+        for k in range(6):
+            s = 0.0
+            for a in range(n):
+                s += N[k, a] * d[a]
+            v[k] = u[k] + s
+        changed_set = False
+        for j in range(n_bound):
+            Ev = 0.0
+            for k in range(6):
+                Ev += E[j, k] * v[k]
+            now = Ev > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
+            if now != crossed[j]:
+                crossed[j] = now
+                changed_set = True
+        if not changed_set:
+            break
+    ok, residual = feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw)
+    return True, ok, residual
