@@ -1,4 +1,4 @@
-"""The guarded avoidance law's pieces (core.avoidance_guarded)."""
+"""The guarded avoidance law's pieces (core.avoidance_guarded, core.avoidance_threat)."""
 
 import numpy as np
 import pytest
@@ -6,6 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from cablerobot.core import avoidance_guarded as avg
+from cablerobot.core import avoidance_threat as avt
 
 vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
 
@@ -21,31 +22,31 @@ def test_guarded_slide_direction_is_perpendicular(V2, to_anchors, to_goal, V1):
 def test_guard_wall_pushes_a_threat_back_out_of_the_standoff():
     e = np.array([1.0, 0.0, 0.0])  # towards the obstacle
     u = np.zeros(6)
-    bound = avg.guard_threat(u, 0.0, e, 1.0, 0.0, 0.01, 10.0, 0.002, 300.0)
+    bound = avt.guard_threat(u, 0.0, e, 1.0, 0.0, 0.01, 10.0, 0.002, 300.0)
     assert u[0] == pytest.approx(-300.0 * 0.002) and bound == pytest.approx(u[0])
     u = np.array([5.0, 1.0, 0.0, 0, 0, 0])  # outside the standoff, not closing: k_e fades it
-    avg.guard_threat(u, 0.0, e, 1.0, 0.5, 0.05, 10.0, -0.01, 300.0)
+    avt.guard_threat(u, 0.0, e, 1.0, 0.5, 0.05, 10.0, -0.01, 300.0)
     assert u[0] == pytest.approx(2.5) and u[1] == 1.0
     u = np.zeros(6)  # deep inside and closing: capped at a_max
-    avg.guard_threat(u, 1.0, e, 0.5, 0.0, 0.01, 10.0, 0.05, 300.0)
+    avt.guard_threat(u, 1.0, e, 0.5, 0.0, 0.01, 10.0, 0.05, 300.0)
     assert u[0] == pytest.approx(-10.0)
 
 
 def _bound(v_c, gap, lam=1.0, a_max=10.0, u0=50.0):
     """The approach acceleration guard_threat leaves of a large wanted approach u0."""
     u = np.array([u0, 0.0, 0.0, 0, 0, 0])
-    avg.guard_threat(u, v_c, np.array([1.0, 0.0, 0.0]), lam, 1.0, gap, a_max)
+    avt.guard_threat(u, v_c, np.array([1.0, 0.0, 0.0]), lam, 1.0, gap, a_max)
     return u[0]
 
 
 def test_guard_braking_curve():
     a_max = 10.0
-    a_b = avg.BRAKE_SHARE * a_max
+    a_b = avt.BRAKE_SHARE * a_max
     gap = 0.1
     v_b = np.sqrt(2 * a_b * gap)
     # a small approach far from the curve goes on unchanged
     u = np.array([0.5, 0.0, 0.0, 0, 0, 0])
-    avg.guard_threat(u, 0.01, np.array([1.0, 0.0, 0.0]), 1.0, 1.0, gap, a_max)
+    avt.guard_threat(u, 0.01, np.array([1.0, 0.0, 0.0]), 1.0, 1.0, gap, a_max)
     assert u[0] == pytest.approx(0.5)
     # on the curve, v = √(2 a_b gap): following it needs exactly the deceleration a_b
     assert _bound(v_b, gap) == pytest.approx(-a_b)
@@ -63,7 +64,7 @@ def test_guard_bound_has_no_jump_in_the_closing_speed():
     v = np.linspace(-0.5, 1.5, 4001)
     b = np.array([_bound(x, 0.1) for x in v])
     # the bound's slope is at most SPEED_GAIN + a_b / v_b per m/s: no switch between samples
-    assert np.max(np.abs(np.diff(b))) < 2 * (avg.SPEED_GAIN + 10.0) * (v[1] - v[0])
+    assert np.max(np.abs(np.diff(b))) < 2 * (avt.SPEED_GAIN + 10.0) * (v[1] - v[0])
 
 
 def test_guard_brings_a_closing_threat_to_the_standoff_slowly_and_the_wall_holds_it():
@@ -77,13 +78,13 @@ def test_guard_brings_a_closing_threat_to_the_standoff_slowly_and_the_wall_holds
     v_in, deepest = None, 0.0
     for _ in range(5000):
         u = np.array([5.0, 0.0, 0.0, 0, 0, 0])
-        avg.guard_threat(u, v, e, 1.0, 1.0, max(gap, d_floor), a_max, -gap, k_w)
+        avt.guard_threat(u, v, e, 1.0, 1.0, max(gap, d_floor), a_max, -gap, k_w)
         v += u[0] * dt
         gap -= v * dt
         if gap < 0 and v_in is None:
             v_in = v
         deepest = max(deepest, -gap)
-    a_b = avg.BRAKE_SHARE * a_max
+    a_b = avt.BRAKE_SHARE * a_max
     assert v_in is not None and v_in <= 1.05 * np.sqrt(2 * a_b * d_floor)
     assert deepest <= 1.1 * v_in / (np.e * np.sqrt(k_w))
     assert abs(v) < 1e-3
@@ -94,7 +95,7 @@ def test_guard_wall_starts_at_zero_force_on_the_standoff():
     pushes = []
     for depth in (-1e-9, 1e-7, 2e-3):
         u = np.zeros(6)
-        avg.guard_threat(u, 0.2, e, 1.0, 0.0, 0.01, 10.0, depth, 300.0)
+        avt.guard_threat(u, 0.2, e, 1.0, 0.0, 0.01, 10.0, depth, 300.0)
         pushes.append(u[0])
     k = 300.0
     assert pushes[1] == pytest.approx(pushes[0], abs=1e-3)  # no jump as the threat crosses in
@@ -107,7 +108,7 @@ def test_dodge_fades_out_as_the_closest_approach_arrives():
         w = np.array([0.0, -1.0, 0.0])  # relative velocity of the threat point
         r = np.array([0.02, tau, 0.0])  # so that the closest approach is τ* = tau away
         u = np.zeros(6)
-        avg.dodge_threat(u, r, w, 1.0, 0.1, 1.0, 10.0, np.array([0.0, 0.0, -1.0]))
+        avt.dodge_threat(u, r, w, 1.0, 0.1, 1.0, 10.0, np.array([0.0, 0.0, -1.0]))
         return u[:3]
 
     taus = np.linspace(0.001, 0.5, 200)

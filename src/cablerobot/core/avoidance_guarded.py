@@ -16,18 +16,17 @@ that the paper's law shows on a suspended robot:
    obstacle), and only where it, not the end-effector sphere, is the nearer part;
 5. once every signal is summed, each threat's approach is faded by its ``k_e``, held to a
    braking curve that stops it at the standoff while closing, and pushed back out by a
-   stiff, critically damped wall (stiffness ``a_max / margin``) inside it
-   (:func:`guard_threat`); a predicted near miss gets the lateral acceleration that widens
-   it (:func:`dodge_threat`), so a moving obstacle is dodged across its path rather than
-   fled from;
+   stiff, critically damped wall (stiffness ``a_max / margin``) inside it; a predicted near
+   miss gets the lateral acceleration that widens it, so a moving obstacle is dodged across
+   its path rather than fled from (both in :mod:`cablerobot.core.avoidance_threat`);
 6. no term switches on or off in one sample (which made the commanded tensions alternate
    every sample, or jump by up to 12 N): each fades in over a band of distance or speed
-   (:func:`_ramp`): the set-point term as the obstacle comes within one margin inside
-   ``ρ`` of the straight way or its closing speed rises from half ``CLOSING_SPEED``; each
-   threat over the first margin inside the safety sphere, a cable's also as it becomes the
-   nearer part; the dodge over speed, horizon and standoff; the wall's damping with depth;
-   the braking bound is continuous in the closing speed, and the tangent turns instead of
-   flipping where the goal lies opposite the anchors' side;
+   (:func:`~cablerobot.core.avoidance_threat.ramp`): the set-point term as the obstacle
+   comes within one margin inside ``ρ`` of the straight way or its closing speed rises from
+   half ``CLOSING_SPEED``; each threat over the first margin inside the safety sphere, a
+   cable's also as it becomes the nearer part; the dodge over speed, horizon and standoff; the
+   wall's damping with depth; the braking bound is continuous in the closing speed, and the
+   tangent turns instead of flipping where the goal lies opposite the anchors' side;
 7. a command that would need a tension below the floor is replaced by the nearest one that
    does not and that still keeps every threat's approach bound (as a penalty ten times
    the command's weight: :func:`cablerobot.core.give_way.tension_feasible_command`): a
@@ -41,24 +40,11 @@ import numpy as np
 from numba import njit
 
 from .avoidance_paper import adaptive_gains, tangent
+from .avoidance_threat import CLOSING_SPEED, DODGE_HORIZON, dodge_threat, guard_threat, ramp
 from .control import add_regulator_input
 from .scene import segment_distance
 from .vec3 import axpy, cross, dot, norm, scale, sub, unit, vec
 
-#: closing speed below which the guarded law does not count a threat as closing in [m/s]
-CLOSING_SPEED = 0.01
-#: how far ahead the guarded law predicts a near miss [s]
-DODGE_HORIZON = 1.0
-#: below this time to the closest approach the dodge fades out linearly [s]
-DODGE_TAU_MIN = 0.1
-#: share of a_max a closing threat is allowed to need for braking to the standoff
-BRAKE_SHARE = 0.1
-#: rate at which a closing threat's speed is held to the braking curve [1/s]
-SPEED_GAIN = 10.0
-#: the wall's damping is full once the closing speed is below this × √k_w × depth (1 halves the
-#: campaign's command chatter but lets crossing obstacles strike cables more often: not taken)
-WALL_ONSET = 10.0
-#: most acceleration away from the anchors that giving way to the tension floor may add [m/s²]
 FALL_LIMIT = 2.0
 
 
@@ -88,14 +74,6 @@ def threat_buffers(k):
                    np.empty(k))  # fmt: skip
 
 
-@njit(cache=True, inline="always")
-def _ramp(x, lo, hi):
-    """0 below ``lo``, 1 above ``hi``, linear between: a switch made continuous."""
-    if hi <= lo:
-        return 1.0 if x >= hi else 0.0
-    return min(max((x - lo) / (hi - lo), 0.0), 1.0)
-
-
 @njit(cache=True)
 def _perp_unit(a, e2, lo, hi):
     """Unit component of ``a`` perpendicular to the unit ``e2``, and its weight: 0 where that
@@ -106,7 +84,7 @@ def _perp_unit(a, e2, lo, hi):
     na = norm(a)
     if na == 0.0 or npp == 0.0:
         return perp, 0.0
-    return unit(perp), _ramp(npp / na, lo * 1.0, hi * 1.0)
+    return unit(perp), ramp(npp / na, lo * 1.0, hi * 1.0)
 
 
 @njit(cache=True)
@@ -130,7 +108,7 @@ def slide(V2, to_anchors, to_goal, V1, V1_fallback):
     # where the goal lies opposite the anchors' side the two cancel and their sum has no
     # direction: round the obstacle sideways then (e2 × up, one fixed hand), blended in as the
     # sum shrinks, so that the tangent turns instead of flipping
-    short = 1.0 - _ramp(norm(both), 0.0, 0.5)
+    short = 1.0 - ramp(norm(both), 0.0, 0.5)
     if short > 0.0:
         if w_up > 0.0:
             across = cross(e2, up)
@@ -179,127 +157,6 @@ def keep_outside(center, point, radius):
     if nd >= radius or nd == 0.0:
         return point  # nd = 0: no direction to push along; the caller's tangent already moved it
     return axpy(radius / nd, d, center)
-
-
-@njit(cache=True)
-def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0.0, weight=1.0):
-    """Guarded law: bound the command's approach towards one threat (modifies ``u`` in place).
-
-    With ``a = u·ê`` the commanded acceleration towards the obstacle: an approach ``a > 0``
-    is weighted by ``k_e`` (Eq. (17)'s main-signal gain, applied to the approach only, so the
-    tangential part still carries the end-effector on towards the goal), and the closing
-    speed ``v_c`` (negative: receding) is held to the braking curve
-    ``v_b = √(2 a_b gap)``, ``a_b = BRAKE_SHARE · a_max · lam`` the braking the threat point
-    is allotted: ``a`` may not exceed ``(SPEED_GAIN (v_b − v_c) − a_b v_c / v_b) / lam`` (no
-    less than ``−a_max``): the deceleration that follows the curve (``a_b`` on it) plus a
-    proportional pull to it, continuous in ``v_c`` so that the command does not switch
-    between free and braking from sample to sample. Inside the standoff (``depth > 0``) ``a``
-    is held at or below ``−(k_w depth + 2√k_w min(v_c, c √k_w depth)) / lam``
-    (``c = WALL_ONSET``), a critically damped wall of stiffness ``k_w`` that starts at zero
-    force on the standoff and pushes the threat back out against whatever carried it in
-    (model error, a moving obstacle). The lever factor ``lam`` enters because the threat point
-    moves ``lam`` times the end-effector's translation.
-
-    Parameters
-    ----------
-    u : ndarray, shape (6,)
-        Regulator input; its translational part is modified.
-    v_close : float
-        Closing speed of the threat point towards the obstacle [m/s] (positive: closing).
-    e_hat : ndarray, shape (3,)
-        Unit direction from the threat point to the obstacle.
-    lam : float
-        Lever factor, in (0, 1].
-    k_e : float
-        Eq. (17)'s main-signal gain for this threat, in [0, 1].
-    gap : float
-        Distance left to the standoff [m] (floored by the caller).
-    a_max : float
-        Largest braking acceleration of the end-effector [m/s²].
-    depth : float
-        How far the threat point is inside the standoff [m] (≤ 0 outside).
-    stiffness : float
-        ``k_w`` [1/s²].
-    weight : float
-        Share of the change applied, in [0, 1]: a threat fades in over a band instead of
-        switching on (its command would jump in one sample).
-
-    Returns
-    -------
-    float
-        The bound now met, ``u·ê`` [m/s²].
-    """
-    a_in = u[0] * e_hat[0] + u[1] * e_hat[1] + u[2] * e_hat[2]
-    target = k_e * a_in if a_in > 0.0 else a_in
-    # the curve's own deceleration at this speed (a_b v_c / v_b: exactly a_b on the curve)
-    # plus a proportional pull to it; continuous in v_c (receding too), so the bound cannot
-    # switch between a free and a braking command from one sample to the next
-    a_b = BRAKE_SHARE * a_max * lam
-    v_allowed = np.sqrt(2.0 * a_b * gap)
-    bound = (SPEED_GAIN * (v_allowed - v_close) - a_b * v_close / v_allowed) / lam
-    target = min(target, max(bound, -a_max))
-    if depth > 0.0:
-        # the damping grows in over the first v_c / (c √k_w) of depth (c = WALL_ONSET): zero
-        # force where the threat crosses the standoff, yet full damping almost at once
-        sk = np.sqrt(stiffness)
-        push = (stiffness * depth + 2.0 * sk * min(v_close, WALL_ONSET * sk * depth)) / lam
-        target = min(target, -min(push, a_max))
-    target = a_in + weight * (target - a_in)
-    for k in range(3):
-        u[k] += (target - a_in) * e_hat[k]
-    return target
-
-
-@njit(cache=True)
-def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer, weight=1.0):
-    """Guarded law: widen a predicted near miss to the standoff (modifies ``u`` in place).
-
-    With the threat point at ``r`` from the obstacle and moving at ``w`` relative to it, the
-    constant-velocity closest approach is at ``τ* = −r·w/‖w‖²`` with miss vector
-    ``m = r + τ* w``. If ``0 < τ* < horizon`` and ``‖m‖ < rho``, the lateral acceleration
-    ``2 (rho − ‖m‖)/τ*²`` along ``m̂`` (perpendicular to ``w``) opens the miss to ``rho`` by then;
-    it acts through the lever factor ``lam``, is capped at ``a_max``, and fades out linearly for
-    ``τ* < DODGE_TAU_MIN`` (with ``τ*`` floored there), so that it has no jump as the closest
-    approach arrives; relative speeds below
-    ``CLOSING_SPEED`` are left to :func:`guard_threat` (a prediction would only chatter). A
-    head-on approach (``m ≈ 0``) dodges along ``prefer``'s component
-    perpendicular to ``w``.
-    """
-    ww = dot(w_vec, w_vec)
-    # creeping (below CLOSING_SPEED, or five times that inside the standoff): the approach
-    # bound handles it and a prediction would only chatter; the dodge fades in over twice
-    # that speed, the speed threshold over a tenth of the standoff, the horizon over its last
-    # quarter, so that no gate switches the command in one sample
-    inside = _ramp(rho - norm(r_vec), 0.0, 0.1 * rho)
-    slow = CLOSING_SPEED * (1.0 + 4.0 * inside)
-    fade = _ramp(np.sqrt(ww), slow, 2.0 * slow)
-    if fade == 0.0:
-        return
-    tau = -dot(r_vec, w_vec) / ww
-    fade *= _ramp(horizon - tau, 0.0, 0.25 * horizon)
-    if tau <= 0.0 or fade == 0.0:
-        return
-    miss = axpy(tau, w_vec, r_vec)
-    nm = norm(miss)
-    if nm >= rho:
-        return
-    if nm > 1e-4:
-        dirn = (miss[0] / nm, miss[1] / nm, miss[2] / nm)
-    else:
-        sw = np.sqrt(ww)
-        wn = (w_vec[0] / sw, w_vec[1] / sw, w_vec[2] / sw)
-        side = axpy(-dot(prefer, wn), wn, prefer)
-        nd = norm(side)
-        if nd < 1e-9:
-            return
-        dirn = (side[0] / nd, side[1] / nd, side[2] / nd)
-    # continuous as the closest approach arrives (τ* → 0), where dodging no longer widens the
-    # miss and the approach bound takes over: a switch there would be a one-sample torque spike
-    t_eff = max(tau, DODGE_TAU_MIN)
-    a = min(2.0 * (rho - nm) / (t_eff * t_eff) * min(tau / DODGE_TAU_MIN, 1.0) / lam, a_max)
-    a *= weight * fade
-    for k in range(3):
-        u[k] += a * dirn[k]
 
 
 @njit(cache=True, inline="always")
@@ -368,16 +225,16 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
         d_oe = norm(V2)
         rel = sub(v, vo)
         # closing speed, as a share of CLOSING_SPEED reached from half of it
-        closing = _ramp(dot(rel, V2) / max(d_oe, 1e-12), 0.5 * CLOSING_SPEED, CLOSING_SPEED)
+        closing = ramp(dot(rel, V2) / max(d_oe, 1e-12), 0.5 * CLOSING_SPEED, CLOSING_SPEED)
         if avoid.ee_on and d_oe < RR:
             rho = min(radius[j] + r_ee + margin, RR - d_floor)
             # it blocks the straight way to the goal (fully within ρ, fading out one margin on)
-            ahead = _ramp(-segment_distance(p, g, c), -rho, -(rho - margin))
+            ahead = ramp(-segment_distance(p, g, c), -rho, -(rho - margin))
             k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, rho)
             e_hat = scale(1.0 / max(d_oe, 1e-12), V2)
             # fading in over the first margin inside the safety sphere: a moving obstacle's
             # predicted near miss would otherwise start its dodge at full strength
-            w_in = _ramp(RR - d_oe, 0.0, margin)
+            w_in = ramp(RR - d_oe, 0.0, margin)
             _set_threat(thr, n_thr, e_hat, 1.0, k_e_j, d_oe, rho, d_floor, sub(p, c), rel, w_in)
             n_thr += 1
             w_sp = max(ahead, closing)
@@ -404,7 +261,7 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
             # end-effector there.
             # the guard fades in over one margin as the cable becomes the nearer part, and over
             # one margin inside the safety sphere, so that it does not switch on in one sample
-            w_c = _ramp(ee_clear - dist, 0.0, margin) * _ramp(RR - dist, 0.0, margin)
+            w_c = ramp(ee_clear - dist, 0.0, margin) * ramp(RR - dist, 0.0, margin)
             if w_c == 0.0 or tc < avoid.t_min or tc > 1.0 or dist == 0.0:
                 continue
             a = vec(anchors[i])
