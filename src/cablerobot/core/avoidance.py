@@ -178,7 +178,7 @@ def any_near(X, centers, dists, avoid):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geometry, R, P,
                          Pd, work):  # fmt: skip
     """The avoidance law's part of :func:`avoidance_input_into`, once :func:`any_near` holds:
@@ -209,7 +209,7 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
     return n_bound
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def must_give_way(avoid, near, T_u, work, n_bound):
     """True where the command ``work.u`` (tensions ``T_u``) must give way
     (:func:`cablerobot.core.give_way.give_way_into`): near an obstacle, under the guarded law

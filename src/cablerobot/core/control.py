@@ -139,7 +139,7 @@ def feedback_linearization_given(X, Xd, v, model_hat, dist, S, bias):
     return T, tau, ok, residual
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw):
     """:func:`feedback_linearization` into ``T`` and ``tau``; returns ``ok, residual``.
 

@@ -138,7 +138,7 @@ def scene_geometry_into(X, t, anchors, attachments, obstacles, geometry):
                                 geometry)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def scene_geometry_rotated_into(X, R, t, anchors, attachments, obstacles, geometry):
     """:func:`scene_geometry_into` with the pose's rotation matrix ``R`` already computed (the
     hot loop has it from the cable state)."""

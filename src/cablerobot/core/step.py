@@ -84,7 +84,7 @@ def plant_response_into(Xd, command, model, plant_kind, cs, Xdd, T, dw, pw):
     return plant_acceleration_into(Xd, command, model, cs.S, cs.P, cs.Pd, cs.bias, Xdd, T, pw, dw)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rk4_step_into(X, Xd, a1, cmd, dt, model, kind, rk, cs, dw, pw):
     """One classical RK4 step of ``(X, Ẋ)`` in place, under a held command.
 
