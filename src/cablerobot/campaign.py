@@ -139,9 +139,16 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
     return cases
 
 
+@cache
+def _case_base(law):
+    """:func:`base_scenario` of ``law``, built and checked once per process: every case derives
+    from it (never handed out, so that no caller can change its arrays)."""
+    return base_scenario(law=law)
+
+
 def case_scenario(case, law="guarded"):
     """The scenario of one standard case (what :func:`run_case` simulates)."""
-    return base_scenario(law=law).with_changes(
+    return _case_base(law).with_changes(
         start=[*case.start, 0, 0, 0],
         goal=[*case.goal, 0, 0, 0],
         obstacles=(Obstacle.moving(case.center, case.velocity, case.radius),),

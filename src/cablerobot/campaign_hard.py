@@ -18,6 +18,7 @@ position error at most 1 cm above the same run's without obstacles (the load err
 """
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -76,9 +77,15 @@ def obstacles_of(case):
                  for r, t, pts, v, role in case.obstacles)  # fmt: skip
 
 
+@cache
+def _case_base(law):
+    """:func:`base_scenario` of ``law``, built and checked once per process (never handed out)."""
+    return base_scenario(law)
+
+
 def case_scenario(case, law="guarded"):
     """The scenario of one hard case (what :func:`run_case` simulates)."""
-    return base_scenario(law).with_changes(
+    return _case_base(law).with_changes(
         start=[*case.start, 0, 0, 0], goal=[*case.goal, 0, 0, 0], obstacles=obstacles_of(case),
         name=f"campaign-hard-case{case.index}",
     )  # fmt: skip
