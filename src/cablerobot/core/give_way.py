@@ -79,7 +79,7 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
     model_hat : Model
         The controller's model.
     dist : Distribution
-        Tension distribution (see :func:`feedback_linearization`).
+        Tension distribution (see :func:`cablerobot.core.control.feedback_linearization`).
     floor : float
         Smallest commanded tension [N].
     W : ndarray, shape (6, 6)
@@ -99,7 +99,8 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
     ok : bool
         False if ``S_J`` or ``D̂`` is singular.
     residual : float
-        Wrench error of the returned command's tensions (see :func:`feedback_linearization`).
+        Wrench error of the returned command's tensions (see
+        :func:`cablerobot.core.control.feedback_linearization`).
     """
     _, S, bias = cable_state(X, Xd, model_hat.anchors, model_hat.attachments)
     T_u, tau_u, ok, res_u = feedback_linearization_given(X, Xd, u, model_hat, dist, S, bias)
