@@ -66,10 +66,10 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
     approach bounds of the avoidance law. They are penalties of weight ``w`` against 1 for the
     command, not constraints: braking may itself need a slack cable, and a limit too costly to
     keep exactly is partly given up.
-    Each pass solves a bounded least-squares problem in ``T``
-    (:func:`cablerobot.core.linalg.lower_bounded_lsq`) with the penalties of the rows the
-    previous pass crossed, until that set repeats. Where ``T_u`` already keeps the floor, ``u``
-    is returned unchanged.
+    Each pass solves a least-squares problem in ``T`` bounded below by the floor
+    (:func:`cablerobot.core.linalg.box_lsq_into`, no upper bounds) with the penalties of the
+    rows the previous pass crossed, until that set repeats. Where ``T_u`` already keeps the
+    floor, ``u`` is returned unchanged.
 
     Parameters
     ----------
