@@ -1,5 +1,7 @@
 """The compiled batch runner: the same outcome as one run at a time, and its reductions."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from conftest import poses, rates
@@ -126,3 +128,45 @@ def test_the_jacobian_does_not_depend_on_skipping_the_bias(icasbot, X, Xd):
     for f in ("q", "S", "R", "P", "Pd"):
         assert np.array_equal(getattr(full, f), getattr(lean, f)), f
     assert (lean.bias == 7.0).all()  # left as it was
+
+
+def _nrt_balance(run):
+    """numba's allocations and frees (memory blocks and meminfos) over ``run()``, collected."""
+    import gc
+
+    from numba.core.runtime import _nrt_python, rtsys
+
+    _nrt_python.memsys_enable_stats()
+    try:
+        before = rtsys.get_allocation_stats()
+        run()
+        gc.collect()
+        after = rtsys.get_allocation_stats()
+    finally:
+        _nrt_python.memsys_disable_stats()
+    return [b - a for a, b in zip(before, after, strict=True)]
+
+
+def test_the_loop_without_reference_counting_frees_all_it_allocates():
+    # closed_loop_steps is compiled without numba's reference counting; an array returned
+    # into it by a function that allocates would never be freed, and one it handed back to
+    # counted code would be freed twice. Every law, and the 8-cable active-set QP (the one
+    # callee that allocates inside the loop), run here; numba must free all it allocated.
+    moving = cr.load_scenario("sec33-moving").with_changes(duration=1.5)
+    cable = cr.load_scenario("sec32-cable").with_changes(duration=1.5)
+    scs = [
+        cable.with_changes(avoidance=dataclasses.replace(cable.avoidance, law="paper")),
+        moving,
+        moving.with_changes(avoidance=dataclasses.replace(moving.avoidance, law="cbf")),
+        cr.load_scenario("cogiro-regulation").with_changes(duration=0.5),
+    ]
+    simulate_batch(scs)  # compile, or load the cache
+    alloc, free, mi_alloc, mi_free = _nrt_balance(lambda: simulate_batch(scs))
+    assert alloc > 1000  # the QP's work arrays, at every control step: the count sees them
+    assert (alloc, mi_alloc) == (free, mi_free)
+    assert all(r["ok"] for r in simulate_batch(scs))
+    # within these 1.5 s the laws act: the paper law shifts a cable's set point (Eq. 13-16)
+    assert simulate(scs[0], warn=False).summary["cable_avoidance_time"] > 0.0
+    for sc in scs[1:3]:
+        s = simulate(sc, warn=False).summary
+        assert s["ee_avoidance_time"] + s["cable_avoidance_time"] > 0.0

@@ -20,6 +20,7 @@ from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
 from .control import add_regulator_input
 from .give_way import PENALTY_WEIGHT, breaks_rows
+from .linalg import min_of
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 from .vec3 import norm, sub, vec
 
@@ -218,7 +219,7 @@ def must_give_way(avoid, near, T_u, work, n_bound):
     """
     if not near or avoid.law == LAW_PAPER:
         return False
-    if T_u.min() < avoid.tension_floor:
+    if min_of(T_u) < avoid.tension_floor:
         return True
     return avoid.law == LAW_CBF and breaks_rows(work.u, work.limits, work.bounds, work.weights,
                                                 n_bound, BARRIER_WEIGHT)  # fmt: skip

@@ -283,8 +283,9 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
         bounds[q] = guard_threat(u, thr.closing_speed[q], thr.direction[q], thr.lever[q],
                                  thr.k_e[q], thr.gap[q], a_max, thr.depth[q], wall,
                                  thr.weight[q])  # fmt: skip
-        limits[q, 0:3] = thr.direction[q]
-        limits[q, 3:6] = 0.0
+        for k in range(3):  # element by element: a slice copy would need reference counting
+            limits[q, k] = thr.direction[q, k]
+            limits[q, 3 + k] = 0.0
     for q in range(n_thr):
         # each row as the finished command keeps it: a later threat's guard or dodge, or this
         # one's fade-in weight, may leave u past its own bound, and a row u breaks would make

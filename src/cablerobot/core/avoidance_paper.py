@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 from .control import add_regulator_input
-from .scene import segment_projection
+from .scene import segment_point
 from .vec3 import axpy, cross, norm, sub, unit, vec
 
 #: sin of the angle between V1 and V2 below which V1 × V2 is treated as degenerate
@@ -111,24 +111,24 @@ def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min, alpha_cap=np.inf):
 
     Returns
     -------
-    shift : ndarray, shape (3,)
+    shift : tuple of 3 floats
         Set-point shift [m] (zero when not applicable).
     ok : bool
         False when ``t ∉ [t_min, 1]`` (the obstacle projects beyond the cable's ends or too
         close to the anchor for the lever rule), or the obstacle lies on the cable line.
     """
-    t, Xm, _ = segment_projection(X1, X2, Xo)
+    t, Xm = segment_point(X1, X2, Xo)
     if t < t_min or t > 1.0:
-        return np.zeros(3), False
-    V1c = Xo - Xm
-    V2c = X1 - Xm
+        return (0.0, 0.0, 0.0), False
+    V1c = sub(Xo, Xm)
+    V2c = sub(X1, Xm)
     d = norm(V1c)
     V3c = cross(V1c, V2c)
     n3 = norm(V3c)
     if n3 <= DEGENERATE_SIN * d * norm(V2c) or n3 == 0.0:
-        return np.zeros(3), False
+        return (0.0, 0.0, 0.0), False
     f = min(c_alpha * d, alpha_cap) / t / n3
-    return np.array([f * V3c[0], f * V3c[1], f * V3c[2]]), True
+    return (f * V3c[0], f * V3c[1], f * V3c[2]), True
 
 
 @njit(cache=True, inline="always")
@@ -180,7 +180,7 @@ def paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, ge
                 continue
             k_o, k_e_j = adaptive_gains(d_ie, dist, RR, d_floor, 0.0)
             k_e = min(k_e, k_e_j)
-            add_regulator_input(X, Xd, axpy(1.0, vec(shift), p), X_goal, K_o, k_o, u)
+            add_regulator_input(X, Xd, axpy(1.0, shift, p), X_goal, K_o, k_o, u)
             work.cable_active[j, i] = 1.0
     for k in range(6):
         u[k] += k_e * u_main[k]

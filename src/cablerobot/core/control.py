@@ -16,7 +16,7 @@ from .kinematics import cable_state
 from .linalg import solve_into
 from .motors import drum_motion_into, motor_torques_into
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
-from .tension_distribution import METHOD_EXACT, distribute
+from .tension_distribution import METHOD_EXACT, distribute_into
 
 
 class ControlWork(NamedTuple):
@@ -159,8 +159,7 @@ def feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, 
         ok = solve_into(A, wrench, T, cw.lu)
         residual = 0.0
     else:
-        T_d, residual, ok = distribute(A, wrench, model_hat.t_min, model_hat.t_max, dist)
-        T[:] = T_d
+        residual, ok = distribute_into(A, wrench, model_hat.t_min, model_hat.t_max, dist, T)
     # Eq. (2): τ = r T + J β̈ + C_v β̇ with β̇ = −q̇/r, β̈ = −q̈/r
     drum_motion_into(S, Xd, v, bias, r, cw.betad, cw.betadd)
     motor_torques_into(T, cw.betadd, cw.betad, r, model_hat.drum_inertia, model_hat.viscous, tau)

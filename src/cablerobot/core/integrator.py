@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from .avoidance import (
+    AvoidWork,
     any_near,
     avoidance_terms_into,
     avoidance_workspace,
@@ -28,15 +29,16 @@ from .avoidance import (
     must_give_way,
     smooth_command_into,
 )
-from .control import control_work, feedback_linearization_into
-from .dynamics import dynamics_work
-from .give_way import give_way_into, give_way_work
-from .kinematics import cable_state_buffers, cable_state_into
+from .control import ControlWork, control_work, feedback_linearization_into
+from .dynamics import DynamicsWork, dynamics_work
+from .give_way import GiveWayWork, give_way_into, give_way_work
+from .kinematics import CableState, cable_state_buffers, cable_state_into
+from .linalg import min_of
 from .logs import extremes_buffers, log_buffers, note_sample, record_row, reset_extremes
 from .motors import drum_motion_into, motor_torques_into
-from .plant import plant_work
-from .scene import clearances_of, geometry_buffers, scene_geometry_rotated_into
-from .step import PLANT_TENSION, plant_response_into, rk4_step_into, rk4_work
+from .plant import PlantWork, plant_work
+from .scene import Geometry, clearances_of, geometry_buffers, scene_geometry_rotated_into
+from .step import PLANT_TENSION, RK4Work, plant_response_into, rk4_step_into, rk4_work
 
 #: status codes returned by :func:`run_closed_loop`
 STATUS_OK = 0
@@ -57,9 +59,10 @@ PITCH_STOP = np.pi / 2 - 1e-3
 @njit(cache=True, inline="always")
 def sample_stop(loop, n_obs, ce, cc, T):
     """Stop rule after a sample is logged: a collision or a slack cable (``STATUS_OK``: go on)."""
-    if loop.stop_on_collision and n_obs > 0 and min(ce.min(), cc.min()) <= 0.0:
+    # min_of, not ndarray.min: the loop runs without reference counting (closed_loop_steps)
+    if loop.stop_on_collision and n_obs > 0 and min(min_of(ce), min_of(cc.reshape(cc.size))) <= 0:
         return STATUS_COLLISION
-    if loop.stop_on_slack and T.min() < 0.0:
+    if loop.stop_on_slack and min_of(T) < 0.0:
         return STATUS_SLACK_STOP
     return STATUS_OK
 
@@ -148,36 +151,77 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
     ring), which is all a batch that reads ``ext`` needs (a few kilobytes in the cache instead
     of megabytes written at every run).
 
-    The step allocates nothing: its buffers are made once per call
-    (:mod:`cablerobot.core.step`), so that a batch of runs (:mod:`cablerobot.core.batch`)
-    reuses one set of logs. The functions it calls at every sample are compiled into it
-    (``inline="always"``; the give-way, called only where a command gives way, is not): numba
-    counts the references of every array a called function receives, and the structures passed
-    here (the avoidance buffers, the models, the geometry) hold dozens of arrays. Inlining the
-    last five such calls cut a step with three obstacles by about 14 % (``bench_interleaved``).
+    The buffers are made here, once per run (:func:`loop_work`); the samples are stepped by
+    :func:`closed_loop_steps`, which allocates nothing.
     """
+    lw = loop_work(plant.anchors.shape[0], obstacles.radius.shape[0])
+    return closed_loop_steps(X0, X0.copy(), Xd0.copy(), plant, model_hat, dist, X_goal, K,
+                             obstacles, avoid, loop, logs, ext, lw)  # fmt: skip
+
+
+class LoopWork(NamedTuple):
+    """The buffers one closed-loop run reuses at every sample (:func:`loop_work`)."""
+
+    cable: CableState  #: the sample's cable state (:mod:`cablerobot.core.kinematics`)
+    cable_stage: CableState  #: an RK4 stage's
+    rk4: RK4Work  #: the RK4 stages (:mod:`cablerobot.core.step`)
+    dynamics: DynamicsWork  #: the plant's Eq. (1) terms (:mod:`cablerobot.core.dynamics`)
+    plant: PlantWork  #: the plant's response (:mod:`cablerobot.core.plant`)
+    control: ControlWork  #: the feedback linearization (:mod:`cablerobot.core.control`)
+    avoid: AvoidWork  #: the avoidance terms (:mod:`cablerobot.core.avoidance`)
+    give_way: GiveWayWork  #: the give-way QP (:mod:`cablerobot.core.give_way`)
+    geometry: Geometry  #: obstacles and cables at the sample (:mod:`cablerobot.core.scene`)
+    ee_clearance: np.ndarray  #: (m,) end-effector clearance to each obstacle [m]
+    cable_clearance: np.ndarray  #: (m, n) clearance of each cable to each obstacle [m]
+    accel: np.ndarray  #: (6,) the plant's acceleration at the sample
+    tension: np.ndarray  #: (n,) its cable tensions [N]
+    tension_cmd: np.ndarray  #: (n,) commanded tensions, held between control steps [N]
+    torque_cmd: np.ndarray  #: (n,) commanded torques, held between control steps [N·m]
+    torque_log: np.ndarray  #: (n,) logged torques, Eq. (2) with the actual drum motion [N·m]
+    drum_speed: np.ndarray  #: (n,) drum speeds [rad/s]
+    drum_accel: np.ndarray  #: (n,) drum accelerations [rad/s²]
+
+
+@njit(cache=True)
+def loop_work(n, m):
+    """:class:`LoopWork` for ``n`` cables and ``m`` obstacles (the held commands start at 0)."""
+    work = avoidance_workspace(m, n)
+    return LoopWork(cable_state_buffers(n), cable_state_buffers(n), rk4_work(n), dynamics_work(),
+                    plant_work(n), control_work(n), work, give_way_work(n, work.limits.shape[0]),
+                    geometry_buffers(m, n), np.empty(m), np.empty((m, n)), np.empty(6),
+                    np.empty(n), np.zeros(n), np.zeros(n), np.empty(n), np.empty(n),
+                    np.empty(n))  # fmt: skip
+
+
+@njit(cache=True, _nrt=False)
+def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, avoid, loop, logs,
+                      ext, lw):  # fmt: skip
+    """Step a closed-loop run from ``(X, Ẋ)`` (updated in place) with the buffers ``lw`` (a
+    :class:`LoopWork`); returns ``status, k_end``. ``X0`` is the run's start pose; the other
+    arguments are those of :func:`run_closed_loop_into`.
+
+    It allocates nothing, and is compiled without numba's reference counting (``_nrt=False``,
+    which every function it calls inherits unless it sets its own). Numba counts the
+    references of every array of every structure a compiled function receives, and the
+    structures passed here (models, cable states, avoidance buffers, geometry) hold dozens of
+    arrays: a profile of the plain batch put 44 % of the compiled time in ``NRT_incref`` and
+    ``NRT_decref``. Without them a step costs about half (``bench_interleaved``).
+
+    What keeps this safe: nothing in here allocates (numba refuses to compile an allocation
+    without reference counting, so a new one cannot slip in), and the one callee that must
+    allocate, :func:`cablerobot.core.tension_distribution.distribute_into` (the active-set
+    tension QP), keeps its reference counting (``_nrt=True``) and hands back numbers only: an
+    array returned from it would never be freed.
+    """
+    cs, cs_stage, rk, dw, pw = lw.cable, lw.cable_stage, lw.rk4, lw.dynamics, lw.plant
+    cw, work, gw, geometry = lw.control, lw.avoid, lw.give_way, lw.geometry
+    ce, cc, a, T, Tc = lw.ee_clearance, lw.cable_clearance, lw.accel, lw.tension, lw.tension_cmd
+    tau, tau_log, omega, betadd = lw.torque_cmd, lw.torque_log, lw.drum_speed, lw.drum_accel
     dt, ctrl_every, plant_kind = loop.dt, loop.ctrl_every, loop.plant_kind
     n_steps = loop.n_steps
     n = plant.anchors.shape[0]
     n_obs = obstacles.radius.shape[0]
-    # buffers reused at every sample: nothing below allocates
-    cs, cs_stage = cable_state_buffers(n), cable_state_buffers(n)  # the sample's, a stage's
-    rk, dw, pw, cw = rk4_work(n), dynamics_work(), plant_work(n), control_work(n)
-    work = avoidance_workspace(n_obs, n)
-    gw = give_way_work(n, work.limits.shape[0])
-    geometry = geometry_buffers(n_obs, n)
-    ce = np.empty(n_obs)
-    cc = np.empty((n_obs, n))
-    a = np.empty(6)  # the plant's acceleration at the sample
-    T = np.empty(n)  # its cable tensions [N]
-    Tc = np.zeros(n)  # commanded tensions, held between control steps [N]
-    tau = np.zeros(n)  # commanded torques, held between control steps [N·m]
-    tau_log = np.empty(n)  # logged torques, Eq. (2) with the actual drum motion [N·m]
-    omega = np.empty(n)  # drum speeds [rad/s]
-    betadd = np.empty(n)  # drum accelerations [rad/s²]
     r, J, Cv = plant.drum_radius, plant.drum_inertia, plant.viscous
-    X = X0.copy()
-    Xd = Xd0.copy()
     residual = 0.0
     status = STATUS_OK
     avoid_any = (avoid.ee_on or avoid.cables_on) and n_obs > 0

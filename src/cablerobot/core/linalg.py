@@ -283,3 +283,18 @@ def box_lsq_into(H, x0, lb, ub, bw):
             x[block] = lb[block] if p[block] < 0.0 else ub[block]
             fixed[block] = True
     return False
+
+
+@njit(cache=True, inline="always")
+def min_of(x):
+    """Smallest entry of a 1-D array, NaN if any entry is NaN (as ``x.min()``).
+
+    The compiled loop's form: ``ndarray.min`` needs numba's reference counting, which the loop
+    runs without (:func:`cablerobot.core.integrator.closed_loop_steps`).
+    """
+    lo = np.inf
+    for i in range(x.shape[0]):
+        if np.isnan(x[i]):
+            return np.nan
+        lo = min(lo, x[i])
+    return lo

@@ -100,6 +100,18 @@ def segment_distance(X1, X2, Xo):
     return norm((o[0] - tc * d[0], o[1] - tc * d[1], o[2] - tc * d[2]))
 
 
+@njit(cache=True, inline="always")
+def segment_point(X1, X2, Xo):
+    """Projection of ``Xo`` on the line ``X1 → X2`` (Eq. (12)) as ``t, Xm``, ``Xm`` a tuple.
+
+    The form the compiled loop calls: it allocates nothing (see :func:`segment_projection`).
+    """
+    d = sub(X2, X1)
+    dd = dot(d, d)
+    t = 0.0 if dd == 0.0 else dot(sub(Xo, X1), d) / dd
+    return t, (X1[0] + t * d[0], X1[1] + t * d[1], X1[2] + t * d[2])
+
+
 @njit(cache=True)
 def segment_projection(X1, X2, Xo):
     """Projection of ``Xo`` on the line ``X1 → X2`` (Eq. (12)).
@@ -113,15 +125,8 @@ def segment_projection(X1, X2, Xo):
     dist : float
         Distance from ``Xo`` to the *segment* (``t`` clamped to [0, 1]) [m].
     """
-    d = X2 - X1
-    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-    t = (
-        0.0
-        if dd == 0.0
-        else ((Xo[0] - X1[0]) * d[0] + (Xo[1] - X1[1]) * d[1] + (Xo[2] - X1[2]) * d[2]) / dd
-    )
-    Xm = X1 + t * d
-    return t, Xm, segment_distance(X1, X2, Xo)
+    t, Xm = segment_point(X1, X2, Xo)
+    return t, np.array(Xm), segment_distance(X1, X2, Xo)
 
 
 @njit(cache=True)

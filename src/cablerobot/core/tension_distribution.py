@@ -366,3 +366,18 @@ def distribute(A, b, lb, ub, dist):
         return T, 0.0, False
     T, residual = nearest_wrench_tensions(A, b, lb, ub, dist.reference)
     return T, residual, np.isfinite(residual)
+
+
+@njit(cache=True, _nrt=True)
+def distribute_into(A, b, lb, ub, dist, T):
+    """:func:`distribute` into ``T`` (shape (n,)); returns ``residual, ok``.
+
+    The form the compiled loop calls. The loop runs without numba's reference counting
+    (:func:`cablerobot.core.integrator.closed_loop_steps`) and the active-set solvers allocate,
+    so this function keeps it (``_nrt=True``): its arrays are freed here, and it hands back
+    nothing but numbers.
+    """
+    T_d, residual, ok = distribute(A, b, lb, ub, dist)
+    for i in range(T.shape[0]):
+        T[i] = T_d[i]
+    return residual, ok
