@@ -72,7 +72,7 @@ def _mat_t_vec(A, x):
             A[0, 2] * x[0] + A[1, 2] * x[1] + A[2, 2] * x[2])  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def barrier_row(limits, bounds, weights, q, n_hat, lever_rot, s, h, h_dot, curv, extra, k,
                 d_max):  # fmt: skip
     """Write barrier row ``q``:
@@ -88,7 +88,7 @@ def barrier_row(limits, bounds, weights, q, n_hat, lever_rot, s, h, h_dot, curv,
     weights[q] = BARRIER_WEIGHT
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def barrier_rows_into(X, Xd, R, P, Pd, anchors, radius, geometry, avoid, limits, bounds,
                       weights, n0):  # fmt: skip
     """Append the barrier rows of every clearance within the safety sphere; returns ``n_bound``.

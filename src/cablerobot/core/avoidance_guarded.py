@@ -74,7 +74,7 @@ def threat_buffers(k):
                    np.empty(k))  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _perp_unit(a, e2, lo, hi):
     """Unit component of ``a`` perpendicular to the unit ``e2``, and its weight: 0 where that
     component is below ``lo`` of ``‖a‖``, 1 above ``hi``, linear between (its direction is
@@ -87,7 +87,7 @@ def _perp_unit(a, e2, lo, hi):
     return unit(perp), ramp(npp / na, lo * 1.0, hi * 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def slide(V2, to_anchors, to_goal, V1, V1_fallback):
     """:func:`slide_direction` on tuples."""
     n2 = norm(V2)
@@ -149,7 +149,7 @@ def slide_direction(V2, to_anchors, to_goal, V1, V1_fallback):
     return np.array([n[0], n[1], n[2]])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def keep_outside(center, point, radius):
     """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
     d = sub(point, center)

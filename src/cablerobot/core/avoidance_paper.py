@@ -18,7 +18,7 @@ from .vec3 import axpy, cross, norm, sub, unit, vec
 DEGENERATE_SIN = 1e-6
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def tangent(V1, V2, V1_fallback):
     """:func:`tangent_direction` on tuples."""
     n2 = norm(V2)
@@ -67,7 +67,7 @@ def tangent_direction(V1, V2, V1_fallback):
     return np.array([n[0], n[1], n[2]]), case
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def adaptive_gains(d_ie, d_oe, RR, d_floor, rho=0.0):
     """Adaptive gains of Eq. (17): ``k_o`` on the avoidance signal, ``k_e`` on the main one.
 
@@ -100,7 +100,7 @@ def adaptive_gains(d_ie, d_oe, RR, d_floor, rho=0.0):
     return np.sqrt(d_ie / (4.0 * d)) * (1.0 - min(s, 1.0)), max(s, 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def cable_setpoint_shift(X1, X2, Xo, c_alpha, t_min, alpha_cap=np.inf):
     """End-effector set-point shift that moves cable ``X1 → X2`` around the obstacle.
 

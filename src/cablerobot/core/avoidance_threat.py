@@ -37,7 +37,7 @@ def ramp(x, lo, hi):
     return min(max((x - lo) / (hi - lo), 0.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0.0, weight=1.0):
     """Guarded law: bound the command's approach towards one threat (modifies ``u`` in place).
 
@@ -106,7 +106,7 @@ def guard_threat(u, v_close, e_hat, lam, k_e, gap, a_max, depth=0.0, stiffness=0
     return target
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def dodge_threat(u, r_vec, w_vec, lam, rho, horizon, a_max, prefer, weight=1.0):
     """Guarded law: widen a predicted near miss to the standoff (modifies ``u`` in place).
 

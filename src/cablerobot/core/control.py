@@ -61,7 +61,7 @@ def regulator_input(X, Xd, X_goal, K):
     return u
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def add_regulator_input(X, Xd, p_goal, X_goal, K, scale, out):
     """``out += scale · u*`` for the set point with translation ``p_goal``, orientation ``X_goal``.
 

@@ -111,7 +111,7 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
                     n_bound, S, bias)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def breaks_rows(u, E, bound, weights, n_bound, min_weight):
     """True if ``u`` breaks a row ``E_j·u ≤ bound_j`` (``j < n_bound``) of weight ≥
     ``min_weight``, beyond round-off."""
@@ -143,7 +143,7 @@ def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, w
     return gw.v.copy(), T, tau, changed, ok, residual
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n_bound, Xd, S, P,
                   Pd, bias, gw, cw, T, tau):  # fmt: skip
     """The part of :func:`tension_feasible_command` after ``u``'s own tensions ``T_u``

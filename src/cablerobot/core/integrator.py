@@ -200,8 +200,10 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
     :class:`LoopWork`); returns ``status, k_end``. ``X0`` is the run's start pose; the other
     arguments are those of :func:`run_closed_loop_into`.
 
-    It allocates nothing, and is compiled without numba's reference counting (``_nrt=False``,
-    which every function it calls inherits unless it sets its own). Numba counts the
+    It allocates nothing, and is compiled without numba's reference counting (``_nrt=False``;
+    the functions it inlines take that flag, and every other function it calls states its own,
+    as numba would otherwise compile each with the flags of whichever caller met it first:
+    ``tests/test_compile_flags.py``). Numba counts the
     references of every array of every structure a compiled function receives, and the
     structures passed here (models, cable states, avoidance buffers, geometry) hold dozens of
     arrays: a profile of the plain batch put 44 % of the compiled time in ``NRT_incref`` and

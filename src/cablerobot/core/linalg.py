@@ -35,7 +35,7 @@ def solve(A, b):
     return x, ok
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def solve_into(A, b, x, M):
     """:func:`solve` with the solution written into ``x`` and ``M`` (same shape as ``A``) as
     the elimination's scratch; allocates nothing. Returns ``ok``."""
@@ -206,7 +206,7 @@ def box_work(n):
                    np.empty((n, n)))  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def box_lsq_into(H, x0, lb, ub, bw):
     """:func:`box_lsq` with the scratch ``bw`` (:class:`BoxWork` of ``x0``'s size): the
     minimiser is left in ``bw.x``; returns ``ok``. Allocates nothing."""

@@ -77,7 +77,7 @@ def plant_acceleration_given(X, Xd, tau, model, S, bias):
     return Xdd, T, ok
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def plant_acceleration_into(Xd, tau, model, S, P, Pd, bias, Xdd, T, pw, dw):
     """:func:`plant_acceleration` into ``Xdd`` and ``T`` (allocates nothing); returns ``ok``.
 

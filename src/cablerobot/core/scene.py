@@ -89,7 +89,7 @@ def obstacle_center(obstacles, j, t):
     return c, v
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def segment_distance(X1, X2, Xo):
     """Distance from ``Xo`` to the segment ``X1 → X2`` [m] (tuples or arrays)."""
     d = sub(X2, X1)

@@ -51,7 +51,7 @@ def cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def unit(v):
     """``v / ‖v‖`` for ``v ≠ 0``, scaled first so that tiny vectors do not lose precision."""
     s = max(abs(v[0]), abs(v[1]), abs(v[2]))
