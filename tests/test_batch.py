@@ -153,7 +153,8 @@ def test_the_loop_without_reference_counting_frees_all_it_allocates():
     # counted code would be freed twice. Every law, and the 8-cable active-set QP (the one
     # callee that allocates inside the loop), run here; numba must free all it allocated.
     moving = cr.load_scenario("sec33-moving").with_changes(duration=1.5)
-    cable = cr.load_scenario("sec32-cable").with_changes(duration=1.5)
+    # 0.6 s: the paper law's cable term runs this case away at 0.63 s (status diverged)
+    cable = cr.load_scenario("sec32-cable").with_changes(duration=0.6)
     scs = [
         cable.with_changes(avoidance=dataclasses.replace(cable.avoidance, law="paper")),
         moving,
@@ -165,8 +166,8 @@ def test_the_loop_without_reference_counting_frees_all_it_allocates():
     assert alloc > 1000  # the QP's work arrays, at every control step: the count sees them
     assert (alloc, mi_alloc) == (free, mi_free)
     assert all(r["ok"] for r in simulate_batch(scs))
-    # within these 1.5 s the laws act: the paper law shifts a cable's set point (Eq. 13-16)
-    assert simulate(scs[0], warn=False).summary["cable_avoidance_time"] > 0.0
+    # and the laws act: the paper law shifts a cable's set point (Eq. 13-16), the others guard
+    assert simulate(scs[0], warn=False).summary["obstacles"]["cable_avoidance_time"] > 0.0
     for sc in scs[1:3]:
-        s = simulate(sc, warn=False).summary
+        s = simulate(sc, warn=False).summary["obstacles"]
         assert s["ee_avoidance_time"] + s["cable_avoidance_time"] > 0.0
