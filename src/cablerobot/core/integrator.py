@@ -203,11 +203,12 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
     It allocates nothing, and is compiled without numba's reference counting (``_nrt=False``;
     the functions it inlines take that flag, and every other function it calls states its own,
     as numba would otherwise compile each with the flags of whichever caller met it first:
-    ``tests/test_compile_flags.py``). Numba counts the
-    references of every array of every structure a compiled function receives, and the
-    structures passed here (models, cable states, avoidance buffers, geometry) hold dozens of
-    arrays: a profile of the plain batch put 44 % of the compiled time in ``NRT_incref`` and
-    ``NRT_decref``. Without them a step costs about half (``bench_interleaved``).
+    ``tests/test_compile_flags.py``). Numba counts the references of every array of every
+    structure a compiled function receives, and the structures passed here (models, cable
+    states, avoidance buffers, geometry) hold dozens of arrays: a profile of the plain batch
+    put 44 % of the compiled time in ``NRT_incref`` and ``NRT_decref``. Without them a step
+    costs about 0.6 of what it did through ``simulate`` (``bench_interleaved``) and about half
+    in a batch.
 
     What keeps this safe: nothing in here allocates (numba refuses to compile an allocation
     without reference counting, so a new one cannot slip in), and the one callee that must
