@@ -1,11 +1,13 @@
 """The compiled batch runner: the same outcome as one run at a time, and its reductions."""
 
 import dataclasses
+import gc
 
 import numpy as np
 import pytest
 from conftest import poses, rates
 from hypothesis import given
+from numba.core.runtime import _nrt_python, rtsys
 
 import cablerobot as cr
 from cablerobot import campaign as camp
@@ -132,10 +134,6 @@ def test_the_jacobian_does_not_depend_on_skipping_the_bias(icasbot, X, Xd):
 
 def _nrt_balance(run):
     """numba's allocations and frees (memory blocks and meminfos) over ``run()``, collected."""
-    import gc
-
-    from numba.core.runtime import _nrt_python, rtsys
-
     _nrt_python.memsys_enable_stats()
     try:
         before = rtsys.get_allocation_stats()
@@ -163,7 +161,7 @@ def test_the_loop_without_reference_counting_frees_all_it_allocates():
     ]
     simulate_batch(scs)  # compile, or load the cache
     alloc, free, mi_alloc, mi_free = _nrt_balance(lambda: simulate_batch(scs))
-    assert alloc > 1000  # the QP's work arrays, at every control step: the count sees them
+    assert alloc > 1000  # the QP's work arrays, at every control step (474 without it)
     assert (alloc, mi_alloc) == (free, mi_free)
     assert all(r["ok"] for r in simulate_batch(scs))
     # and the laws act: the paper law shifts a cable's set point (Eq. 13-16), the others guard
