@@ -1,11 +1,14 @@
 """The barrier-function safety filter (core.avoidance_cbf): its rows, its QP, its runs."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import cablerobot as cr
+from cablerobot.core import avoidance as av
 from cablerobot.core.avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
 from cablerobot.core.control import feedback_linearization
 from cablerobot.core.give_way import give_way
@@ -41,33 +44,43 @@ def _rows(X, Xd, obstacle):
     return E[:n], b[:n], w[:n], geo
 
 
-def _held_distance(X, c, i, s):
-    """Distance from ``c`` to cable ``i``'s point at the held parameter ``s`` (an independent
-    rebuild of the attachment point: x + R(Θ) b_B)."""
+def _cable_distance(X, c, i):
+    """Distance from ``c`` to cable ``i``'s segment, its nearest point found afresh (an
+    independent rebuild of the attachment point: x + R(Θ) b_B)."""
     a = ROBOT.anchors[i]
-    tip = X[:3] + rotation_matrix(X[3:6]) @ ROBOT.attachments[i]
-    return np.linalg.norm(a + s * (tip - a) - c)
+    ax = X[:3] + rotation_matrix(X[3:6]) @ ROBOT.attachments[i] - a
+    s = min(max((c - a) @ ax / (ax @ ax), 0.0), 1.0)
+    return np.linalg.norm(a + s * ax - c)
+
+
+def _central(f, dt=1e-4):
+    """Value, first and second derivative of ``f(t)`` at 0, by central differences."""
+    f0, fp, fm = f(0.0), f(dt), f(-dt)
+    return f0, (fp - fm) / (2 * dt), (fp - 2 * f0 + fm) / dt**2
 
 
 @given(st.integers(0, 10_000))
 @settings(max_examples=30, deadline=None)
 def test_barrier_rows_are_the_second_order_condition_by_finite_differences(seed):
-    # along X(t) = X + Ẋ t + ½ v t², the row's left side −E·v plus its bound, less 2kḣ + k²h
-    # and the robustness share −s Δ_max, is ḧ: ḣ and ḧ of the clearance from central
-    # differences of an independent distance
+    # along X(t) = X + Ẋ t + ½ v t², with the obstacle moving at constant velocity, the row's
+    # left side −E·v plus its bound, less 2kḣ + k²h and the robustness share −s Δ_max, is ḧ:
+    # ḣ and ḧ of the clearance from central differences of an independent distance whose
+    # nearest point is found afresh at every instant (it slides along the cable)
     rng = np.random.default_rng(seed)
     X = np.array([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.25, 0.5), *rng.uniform(-0.2, 0.2, 3)])
     Xd = rng.normal(scale=0.3, size=6)
     v = rng.normal(scale=2.0, size=6)
+    vo = rng.normal(scale=0.3, size=3)
     i = int(rng.integers(6))
     tip = X[:3] + rotation_matrix(X[3:6]) @ ROBOT.attachments[i]
     s0 = rng.uniform(0.5, 0.9)
     side = np.cross(tip - ROBOT.anchors[i], rng.normal(size=3))
     c = ROBOT.anchors[i] + s0 * (tip - ROBOT.anchors[i]) + 0.06 * side / np.linalg.norm(side)
     radius = 0.01
-    E, b, w, geo = _rows(X, Xd, Obstacle.moving(c, [0, 0, 0], radius))
+    E, b, w, geo = _rows(X, Xd, Obstacle.moving(c, vo, radius))
     assert np.all(w == BARRIER_WEIGHT)
     s = min(max(geo.tpar[0, i], 0.0), 1.0)
+    assert 0.0 < geo.tpar[0, i] < 1.0  # the nearest point inside the segment: it slides
     # the rows come end-effector first (if within RR), then the cables in order
     d_ee = np.linalg.norm(X[:3] - c)
     order = ([("ee", None)] if d_ee < 0.25 else []) + [
@@ -75,22 +88,37 @@ def test_barrier_rows_are_the_second_order_condition_by_finite_differences(seed)
         if geo.dist[0, j] < 0.25 and min(max(geo.tpar[0, j], 0), 1) >= 0.05
     ]  # fmt: skip
     q = order.index(("cable", i))
-    h_of = lambda Y: _held_distance(Y, c, i, s) - radius - MARGIN  # noqa: E731
     path = lambda t: X + Xd * t + 0.5 * v * t * t  # noqa: E731
-    dt = 1e-4
-    h0 = h_of(X)
-    hd = (h_of(path(dt)) - h_of(path(-dt))) / (2 * dt)
-    hdd = (h_of(path(dt)) - 2 * h0 + h_of(path(-dt))) / dt**2
+    h0, hd, hdd = _central(lambda t: _cable_distance(path(t), c + vo * t, i) - radius - MARGIN)
     assert h0 == pytest.approx(geo.dist[0, i] - radius - MARGIN, abs=1e-12)
     implied = -E[q] @ v + b[q] - 2 * RATE * hd - RATE**2 * h0 + s * ACCEL_ERROR
     assert implied == pytest.approx(hdd, rel=1e-4, abs=1e-4)
     # the end-effector's row, where present, is that of ‖x − c‖ − (radius + r_ee + δ)
     if order[0][0] == "ee":
-        g = lambda Y: np.linalg.norm(Y[:3] - c) - radius - R_EE - MARGIN  # noqa: E731
-        gd = (g(path(dt)) - g(path(-dt))) / (2 * dt)
-        gdd = (g(path(dt)) - 2 * g(X) + g(path(-dt))) / dt**2
-        implied = -E[0] @ v + b[0] - 2 * RATE * gd - RATE**2 * g(X) + ACCEL_ERROR
+        g0, gd, gdd = _central(
+            lambda t: np.linalg.norm(path(t)[:3] - c - vo * t) - radius - R_EE - MARGIN
+        )
+        implied = -E[0] @ v + b[0] - 2 * RATE * gd - RATE**2 * g0 + ACCEL_ERROR
         assert implied == pytest.approx(gdd, rel=1e-4, abs=1e-4)
+
+
+def test_an_obstacle_sliding_along_a_resting_cable_gets_no_opening():
+    # the clearance of an obstacle moving parallel to a cable at rest stays what it is (ḣ = ḧ =
+    # 0): the row must not count the sliding of the nearest point as the distance opening
+    # (held at its parameter, the point would recede at ‖w‖²/d: 2.5 m/s² here)
+    X = np.array([0.02, -0.01, 0.4, 0.0, 0.0, 0.0])
+    i = 2
+    a = ROBOT.anchors[i]
+    ax = X[:3] + ROBOT.attachments[i] - a
+    side = np.cross(ax, [0.0, 0.0, 1.0])
+    c = a + 0.6 * ax + 0.04 * side / np.linalg.norm(side)
+    vo = 0.3 * ax / np.linalg.norm(ax)
+    radius = 0.01
+    E, b, _, geo = _rows(X, np.zeros(6), Obstacle.moving(c, vo, radius))
+    h = geo.dist[0, i] - radius - MARGIN
+    rows = [q for q in range(len(b)) if np.allclose(E[q, :3], -0.6 * (a + 0.6 * ax - c) / 0.04)]
+    assert len(rows) == 1
+    assert b[rows[0]] == pytest.approx(RATE**2 * h - 0.6 * ACCEL_ERROR, abs=1e-9)
 
 
 def _penalised_cost(v, u, W, E, b):
@@ -202,3 +230,32 @@ def test_bad_barrier_settings_name_their_field(key, value):
     with pytest.raises(ConfigError, match=key):
         AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
                           law="cbf", **{key: value})  # fmt: skip
+
+
+def test_the_filters_nominal_command_has_no_guard():
+    # the end-effector inside the guarded law's standoff of a static obstacle, moving towards
+    # it: the guarded law's wall and braking push it back out; under the barrier filter the
+    # nominal command keeps the main signal's approach (the barriers keep the clearance) and
+    # each approach row sits at that command's own approach
+    sc = cr.load_scenario("sec32-ee-o1")
+    r = sc.robot
+    obs = pack_obstacles((Obstacle.static([0.0, 0.0, 0.33], 0.02),))
+    X = np.array([0.0, 0.0, 0.4, 0.0, 0.0, 0.0])  # 5 cm below the centre: 3 cm from the sphere
+    Xd = np.array([0.0, 0.0, -0.2, 0.0, 0.0, 0.0])
+    goal = np.array([0.0, 0.0, 0.25, 0.0, 0.0, 0.0])  # straight through the obstacle
+    geo = scene_geometry(X, 0.0, r.anchors, r.attachments, obs)
+    u = {}
+    for law in ("guarded", "cbf"):
+        s = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, law=law, margin=0.03))
+        work, near, n_bound = av.avoidance_input(X, Xd, sc.start, goal, s.regulator.gain(),
+                                                 r.anchors, obs, s.packed_avoidance(True),
+                                                 geo)  # fmt: skip
+        assert near
+        u[law] = work.u.copy()
+        if law == "cbf":
+            guard_rows = work.weights[:n_bound] < BARRIER_WEIGHT
+            E, b = work.limits[:n_bound][guard_rows][:-1], work.bounds[:n_bound][guard_rows][:-1]
+            assert len(b) >= 1
+            np.testing.assert_allclose(E @ work.u, b, atol=1e-12)
+    up = np.array([0.0, 0.0, -1.0])  # towards the obstacle (z down)
+    assert u["cbf"][:3] @ up > u["guarded"][:3] @ up + 1.0  # the guard brakes by over 1 m/s²

@@ -130,8 +130,9 @@ class AvoidanceSettings:
         goal-side tangent, acting only while the obstacle is ahead or closing, temporary set
         points kept ``margin`` outside the obstacle, and no cable term where the end-effector is
         the nearer part (see :mod:`cablerobot.core.avoidance_guarded`). ``"cbf"``: the guarded
-        law's command filtered by a control-barrier-function QP that keeps every end-effector
-        and cable clearance and the tension floor (:mod:`cablerobot.core.avoidance_cbf`).
+        law's signals without its guard (the main signal, the set points and the dodge)
+        filtered by a control-barrier-function QP that keeps every end-effector and cable
+        clearance and the tension floor (:mod:`cablerobot.core.avoidance_cbf`).
     margin : float, optional
         Clearance at which the guarded law holds its temporary set points, and its standoff
         from every obstacle for the end-effector sphere and the cables [m]. Default

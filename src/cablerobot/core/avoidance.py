@@ -4,8 +4,8 @@ The obstacles and their geometry are in :mod:`cablerobot.core.scene`; the two la
 Eq. (8)–(17) in :mod:`cablerobot.core.avoidance_paper` (``LAW_PAPER``: the paper as the
 project reads it) and :mod:`cablerobot.core.avoidance_guarded` (``LAW_GUARDED``: the same
 signals with the changes that make it safe on a suspended robot); the barrier-function safety
-filter over the guarded law in :mod:`cablerobot.core.avoidance_cbf` (``LAW_CBF``). This module
-holds what they share: the settings (:class:`AvoidSettings`), the per-run buffers
+filter over the guarded law's signals in :mod:`cablerobot.core.avoidance_cbf` (``LAW_CBF``).
+This module holds what they share: the settings (:class:`AvoidSettings`), the per-run buffers
 (:class:`AvoidWork`) and :func:`avoidance_input_into`, which computes the main signal of
 Eq. (5) and, once an obstacle is within a safety sphere, hands over to the chosen law.
 """
@@ -201,7 +201,8 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
         ta1 += anchors[i, 1] / n
         ta2 += anchors[i, 2] / n
     n_bound = guarded_input_into(X, Xd, X_goal, V1, V1f, (ta0, ta1, ta2), d_ie, anchors,
-                                 obstacles, avoid, geometry, work)  # fmt: skip
+                                 obstacles, avoid, geometry, work,
+                                 avoid.law != LAW_CBF)  # fmt: skip
     for q in range(n_bound):
         work.weights[q] = PENALTY_WEIGHT  # a barrier row may have been here at the last step
     if avoid.law == LAW_CBF:

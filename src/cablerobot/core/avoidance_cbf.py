@@ -1,4 +1,4 @@
-"""A barrier-function safety filter over the guarded law (``LAW_CBF``).
+"""A barrier-function safety filter over the guarded law's signals (``LAW_CBF``).
 
 Every clearance the scene measures within the safety sphere, the end-effector sphere's and each
 cable segment's to each obstacle, is a barrier ``h ≥ 0`` with
@@ -23,8 +23,14 @@ error ``‖Δ‖ ≤ Δ_max`` (``barrier_accel_error``; the row's bound is lower
 Without that term the error acts on the barrier as a constant push of ``Δ / k²`` into it
 (5.6 cm at ``k = 4``).
 
-The guarded law's input (:mod:`cablerobot.core.avoidance_guarded`) is the nominal command, its
-approach bounds soft rows; the barrier rows are added with a weight ``BARRIER_WEIGHT`` times the
+The nominal command is the guarded law's (:mod:`cablerobot.core.avoidance_guarded`) without its
+guard (Eq. (17)'s fade of the main signal's approach, the braking curve and the wall): the main
+signal, the temporary set points that slide the end-effector round an obstacle and the dodge
+of a predicted near miss. The barriers keep the clearances; the guard, on top of them, held
+the end-effector off goals near an obstacle (the fade scales the push that carries the unknown
+load). Its approach rows are soft rows at the nominal command's own approach, so that giving
+way never pushes a part towards an obstacle harder than the nominal law did; the barrier rows
+are added with a weight ``BARRIER_WEIGHT`` times the
 command's and the tension floor as a hard bound, and the command actually sent is the solution
 of that small QP (:func:`cablerobot.core.give_way.give_way_into`), computed only where the nominal
 command breaks a barrier row or the floor.
@@ -41,9 +47,18 @@ is taken at its current parameter ``s`` (``q = a + s (b − a)``, anchor ``a``, 
 
     n̂·q̈ = s [n̂·ẍ + (Pᵀ Rᵀ (R b_B × n̂))·Θ̈ + n̂·((R Ṗ Θ̇) × R b_B + ω × (ω × R b_B))].
 
-Holding ``s`` gives the exact first derivative (the envelope theorem) and an upper estimate of
-the second; the barrier margin ``δ`` carries that error, the 1 ms hold of the command, and the
-penalty's give where a barrier and the tension floor cannot both be kept.
+Holding ``s`` gives the exact first derivative (the envelope theorem). The second derivative
+of the held distance ``f(s, t) = ‖q(s, t) − c(t)‖`` over-estimates ``d̈``: where the nearest
+point lies inside the segment (``0 < s < 1``) it moves along the cable, and
+
+    d̈ = f_tt − f_st² / f_ss,     f_ss = L² / d,     f_st = n̂·ḃ + (b − a)·w / d
+
+(``L = ‖b − a‖``; ``f_tt`` the held form above), the term subtracted being, for a cable at
+rest, the ``‖w_∥‖²/d`` of an obstacle sliding along it, which the held form would count as
+the distance opening. With it the rows are exact; at an end of the segment (``s`` clamped) the
+nearest point is that end and the held form is exact. The barrier margin ``δ`` carries the
+1 ms hold of the command and the penalty's give where a barrier and the tension floor cannot
+both be kept.
 """
 
 from numba import njit
@@ -164,6 +179,13 @@ def barrier_rows_into(X, Xd, R, P, Pd, anchors, radius, geometry, avoid, limits,
                  s * (pd[2] + wr[2]) - vo[2])  # fmt: skip
             h_dot = dot(n_hat, w)
             curv = (dot(w, w) - h_dot * h_dot) / d
+            if 0.0 < geometry.tpar[j, i] < 1.0:
+                # the nearest point slides along the cable as both move: held, it would count
+                # that sliding as curvature, ‖w_∥‖²/d, an opening that is not there (the
+                # envelope correction of the module docstring)
+                ax = sub(tip, a)
+                f_st = dot(n_hat, (pd[0] + wr[0], pd[1] + wr[1], pd[2] + wr[2])) + dot(ax, w) / d
+                curv -= d * f_st * f_st / dot(ax, ax)
             h = d - (radius[j] + delta)
             lever_rot = _mat_t_vec(P, _mat_t_vec(R, cross(rb, n_hat)))
             acc = cross(al, rb)

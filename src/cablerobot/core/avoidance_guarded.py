@@ -177,7 +177,7 @@ def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec, weigh
 
 @njit(cache=True, inline="always")
 def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstacles, avoid,
-                       geometry, work):  # fmt: skip
+                       geometry, work, guard=True):  # fmt: skip
     """The guarded law's combined input into ``work.u`` (see the module docstring).
 
     Called by :func:`cablerobot.core.avoidance.avoidance_input_into` once some obstacle is
@@ -198,6 +198,10 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
     avoid : AvoidSettings
     geometry : Geometry
     work : AvoidWork
+    guard : bool
+        Apply each threat's guard (:func:`~cablerobot.core.avoidance_threat.guard_threat`:
+        the ``k_e`` fade, braking curve and wall). False under the barrier filter, whose
+        barriers keep the clearances: each approach bound is then the command's own approach.
 
     Returns
     -------
@@ -280,9 +284,12 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
         dodge_threat(u, thr.offset[q], thr.rel_velocity[q], thr.lever[q], thr.standoff[q],
                      DODGE_HORIZON, a_max, to_anchors, thr.weight[q])  # fmt: skip
     for q in range(n_thr):
-        bounds[q] = guard_threat(u, thr.closing_speed[q], thr.direction[q], thr.lever[q],
-                                 thr.k_e[q], thr.gap[q], a_max, thr.depth[q], wall,
-                                 thr.weight[q])  # fmt: skip
+        if guard:
+            bounds[q] = guard_threat(u, thr.closing_speed[q], thr.direction[q], thr.lever[q],
+                                     thr.k_e[q], thr.gap[q], a_max, thr.depth[q], wall,
+                                     thr.weight[q])  # fmt: skip
+        else:
+            bounds[q] = dot(u, thr.direction[q])
         for k in range(3):  # element by element: a slice copy would need reference counting
             limits[q, k] = thr.direction[q, k]
             limits[q, 3 + k] = 0.0
