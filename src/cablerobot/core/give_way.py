@@ -213,12 +213,17 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
             N[3 + k, i] = dw.x3[k]
     for a in range(n):
         for b in range(n):
-            h = 0.0
-            for k in range(6):
-                for q in range(6):
-                    if W[k, q] != 0.0:  # W is diagonal in use; a zero term adds nothing
-                        h += N[k, a] * W[k, q] * N[q, b]
-            H0[a, b] = h
+            H0[a, b] = 0.0
+    # W is diagonal in use: a zero entry adds nothing, so it is skipped before the inner
+    # loops (each H0[a, b] still sums its terms in the order k, q)
+    for k in range(6):
+        for q in range(6):
+            w_kq = W[k, q]
+            if w_kq == 0.0:
+                continue
+            for a in range(n):
+                for b in range(n):
+                    H0[a, b] += N[k, a] * w_kq * N[q, b]
     if n > 6:
         # redundant cables: many tension vectors give one command; a vanishing pull to T_u
         # makes the minimiser unique (H0 alone has rank 6)
