@@ -239,12 +239,24 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
             for k in range(6):
                 s += E[j, k] * N[k, a]
             G[j, a] = s
+    above_floor = True
     for a in range(n):
         lb[a] = floor - T_u[a]  # in d = T − T_u
+        above_floor = above_floor and lb[a] <= 0.0
     d = gw.box.x
+    passes = 2 * n_bound + 2
+    if above_floor:
+        # the first pass (no penalty) would return u itself and cross the rows u breaks:
+        # start from there
+        passes -= 1
+        for j in range(n_bound):
+            Eu = 0.0
+            for k in range(6):
+                Eu += E[j, k] * u[k]
+            crossed[j] = Eu > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
     # semismooth Newton on the one-sided penalties: each pass penalises exactly the limits the
     # previous pass crossed, until that set repeats (a convex piecewise-quadratic problem)
-    for _ in range(2 * n_bound + 2):
+    for _ in range(passes):
         for a in range(n):
             f[a] = 0.0
             for b in range(n):

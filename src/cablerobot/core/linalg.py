@@ -212,16 +212,21 @@ def box_lsq_into(H, x0, lb, ub, bw):
     minimiser is left in ``bw.x``; returns ``ok``. Allocates nothing."""
     n = x0.shape[0]
     x, fixed, g, p, free = bw.x, bw.fixed, bw.g, bw.p, bw.free
+    any_fixed = False
     for i in range(n):
         fixed[i] = False
         if x0[i] < lb[i]:
             x[i] = lb[i]
             fixed[i] = True
+            any_fixed = True
         elif x0[i] > ub[i]:
             x[i] = ub[i]
             fixed[i] = True
+            any_fixed = True
         else:
             x[i] = x0[i]
+    if not any_fixed:
+        return True  # x0 within the box is the minimiser (the first step would be zero)
     for _ in range(4 * n):
         for i in range(n):
             s = 0.0
