@@ -111,17 +111,21 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
                     n_bound, S, bias)  # fmt: skip
 
 
+@njit(cache=True, inline="always")
+def row_broken(E, j, x, bound):
+    """True if ``x`` breaks row ``j``, ``E_j·x ≤ bound_j``, beyond round-off."""
+    e = 0.0
+    for k in range(6):
+        e += E[j, k] * x[k]
+    return e > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
+
+
 @njit(cache=True, _nrt=False)
 def breaks_rows(u, E, bound, weights, n_bound, min_weight):
     """True if ``u`` breaks a row ``E_j·u ≤ bound_j`` (``j < n_bound``) of weight ≥
     ``min_weight``, beyond round-off."""
     for j in range(n_bound):
-        if weights[j] < min_weight:
-            continue
-        e = 0.0
-        for k in range(6):
-            e += E[j, k] * u[k]
-        if e > bound[j] + 1e-9 * (1.0 + abs(bound[j])):
+        if weights[j] >= min_weight and row_broken(E, j, u, bound):
             return True
     return False
 
@@ -250,10 +254,7 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
         # start from there
         passes -= 1
         for j in range(n_bound):
-            Eu = 0.0
-            for k in range(6):
-                Eu += E[j, k] * u[k]
-            crossed[j] = Eu > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
+            crossed[j] = row_broken(E, j, u, bound)
     # semismooth Newton on the one-sided penalties: each pass penalises exactly the limits the
     # previous pass crossed, until that set repeats (a convex piecewise-quadratic problem)
     for _ in range(passes):
@@ -282,10 +283,7 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
             v[k] = u[k] + s
         changed_set = False
         for j in range(n_bound):
-            Ev = 0.0
-            for k in range(6):
-                Ev += E[j, k] * v[k]
-            now = Ev > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
+            now = row_broken(E, j, v, bound)
             if now != crossed[j]:
                 crossed[j] = now
                 changed_set = True
