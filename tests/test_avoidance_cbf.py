@@ -175,23 +175,23 @@ def test_the_filters_qp_against_scipy(seed):
         np.testing.assert_allclose(v, hard, atol=1e-2)
 
 
-@given(st.integers(0, 10_000))
-@settings(max_examples=8, deadline=None)
-def test_a_satisfied_barrier_stays_satisfied_along_a_run(seed):
-    # a known static obstacle (exact model: no acceleration error to be robust to) near the
-    # straight way from start to goal, the nominal law's own standoff at zero so that only the
-    # barriers keep the robot off it: every barrier holds at the start, the robot closes in by
-    # more than 2 cm, and no part touches. (The barrier h = clearance − δ itself may dip below
-    # zero by less than δ = 5 mm: where keeping it needs a tension below the floor, the floor,
-    # hard, wins over the barrier, a heavy penalty, and the command is held for 1 ms.) The
-    # guarded law alone, standoff zero, touches in such runs. The scenario's model platform
-    # mass (1 kg against the plant's 1.09) is set to the plant's: that 0.29 m/s² of model
-    # error would push the barriers in by Δ/k², 4.5 mm.
+def _closing_run(seed, speeds=None):
+    """Clearances of a run past one known obstacle near the straight way from start to goal
+    (static, or crossing it at a speed drawn from ``speeds`` [m/s]), under the barrier filter
+    alone: the nominal law's standoff at zero, an exact model (the scenario's model platform
+    mass, 1 kg against the plant's 1.09, set to the plant's: that 0.29 m/s² of model error
+    would push the barriers in by Δ/k², 4.5 mm) and no robustness share. Only runs that start
+    with every barrier satisfied and close in by more than 2 cm are kept (hypothesis'
+    ``assume``). Returns the end-effector's clearances (T,) and the cables' (T, n) [m]."""
     rng = np.random.default_rng(seed)
     start = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.5, 0.58)])
     goal = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.22, 0.28)])
     mid = start + rng.uniform(0.4, 0.6) * (goal - start) + rng.normal(scale=0.01, size=3)
-    obstacle = Obstacle.moving(mid, [0, 0, 0], rng.uniform(0.015, 0.03))
+    vel = np.zeros(3)
+    if speeds is not None:
+        vel = rng.normal(size=3)
+        vel *= rng.uniform(*speeds) / np.linalg.norm(vel)
+    obstacle = Obstacle.moving(mid - 1.5 * vel, vel, rng.uniform(0.015, 0.03))
     sc = cr.load_scenario("sec32-ee-o1")
     av = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
                            law="cbf", margin=0.0, barrier_margin=MARGIN,
@@ -208,6 +208,17 @@ def test_a_satisfied_barrier_stays_satisfied_along_a_run(seed):
     assume(ee[0] > MARGIN and cab[0].min() > MARGIN)  # it starts satisfied
     # only runs that close in by more than 2 cm test the barrier
     assume(min(ee.min() - ee[0], (cab.min(axis=1) - cab[0].min()).min()) < -0.02)
+    return ee, cab
+
+
+@given(st.integers(0, 10_000))
+@settings(max_examples=8, deadline=None)
+def test_a_satisfied_barrier_stays_satisfied_along_a_run(seed):
+    # a static obstacle (see _closing_run): no part touches. (The barrier h = clearance − δ
+    # itself may dip below zero by less than δ = 5 mm: where keeping it needs a tension below
+    # the floor, the floor, hard, wins over the barrier, a heavy penalty, and the command is
+    # held for 1 ms.) The guarded law alone, standoff zero, touches in such runs.
+    ee, cab = _closing_run(seed)
     assert ee.min() > 0.0
     assert cab.min() > 0.0
 
@@ -215,32 +226,11 @@ def test_a_satisfied_barrier_stays_satisfied_along_a_run(seed):
 @given(st.integers(0, 10_000))
 @settings(max_examples=30, deadline=None)
 def test_a_satisfied_barrier_stays_satisfied_as_an_obstacle_moves_across(seed):
-    # as above, the obstacle now crossing the way at 2–10 cm/s (its velocity known): the
-    # barriers of the end-effector and of the cables, whose nearest points slide as both move,
-    # keep at least half the margin δ (h ≥ −δ/2); the held rows of a cable's nearest point let
-    # such obstacles strike cables
-    rng = np.random.default_rng(seed)
-    start = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.5, 0.58)])
-    goal = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.22, 0.28)])
-    mid = start + rng.uniform(0.4, 0.6) * (goal - start) + rng.normal(scale=0.01, size=3)
-    vel = rng.normal(size=3)
-    vel *= rng.uniform(0.02, 0.1) / np.linalg.norm(vel)
-    obstacle = Obstacle.moving(mid - 1.5 * vel, vel, rng.uniform(0.015, 0.03))
-    sc = cr.load_scenario("sec32-ee-o1")
-    av = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
-                           law="cbf", margin=0.0, barrier_margin=MARGIN,
-                           barrier_accel_error=0.0)  # fmt: skip
-    try:
-        sc = sc.with_changes(start=[*start, 0, 0, 0], goal=[*goal, 0, 0, 0],
-                             payload=sc.model_payload, model_mass=None, obstacles=(obstacle,),
-                             avoidance=av, duration=6.0)  # fmt: skip
-    except cr.CableRobotError:
-        assume(False)  # the obstacle overlaps the start: no run to test
-    r = cr.simulate(sc, warn=False)
-    ee = r.avoidance["ee_clearance"][:, 0]
-    cab = r.avoidance["cable_clearance"][:, 0, :]
-    assume(ee[0] > MARGIN and cab[0].min() > MARGIN)  # it starts satisfied
-    assume(min(ee.min() - ee[0], (cab.min(axis=1) - cab[0].min()).min()) < -0.02)
+    # the obstacle crossing the way at 2–10 cm/s (its velocity known): the barriers of the
+    # end-effector and of the cables, whose nearest points slide as both move, keep at least
+    # half the margin δ (h ≥ −δ/2); the held rows of a cable's nearest point let such
+    # obstacles strike cables
+    ee, cab = _closing_run(seed, speeds=(0.02, 0.1))
     assert ee.min() > 0.5 * MARGIN
     assert cab.min() > 0.5 * MARGIN
 
