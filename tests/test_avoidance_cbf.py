@@ -15,7 +15,7 @@ from cablerobot.core.give_way import give_way
 from cablerobot.core.kinematics import cable_state
 from cablerobot.core.rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 from cablerobot.core.scene import scene_geometry
-from cablerobot.core.tension_distribution import METHOD_EXACT, Distribution
+from cablerobot.core.tension_distribution import METHOD_CLOSED_FORM, METHOD_EXACT, Distribution
 from cablerobot.obstacles import AvoidanceSettings, Obstacle, pack_obstacles
 from cablerobot.regulator import LQRSettings
 
@@ -173,6 +173,44 @@ def test_the_filters_qp_against_scipy(seed):
     hard = _qp_oracle(X, Xd, u, model, 1.0, W, E, b, hard=True)
     if hard is not None:
         np.testing.assert_allclose(v, hard, atol=1e-2)
+
+
+def test_the_exact_shortcut_gives_the_tension_space_answer():
+    # with the exact distribution (six cables) the give-way solves the penalised problem in the
+    # command and reads the tensions off u's factors of S_Jᵀ, falling back to the tension-space
+    # passes only where the floor binds; the closed-form distribution with limits far away
+    # gives the same tensions by another solve and takes the tension-space passes throughout.
+    # Both answers must agree, in both regimes (floor free, floor binding)
+    model = ROBOT.model(1.0)
+    wide = model._replace(t_min=np.full(6, -1e6), t_max=np.full(6, 1e6))
+    closed = Distribution(METHOD_CLOSED_FORM, np.zeros(6))
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    regimes = set()
+    for seed in range(24):
+        rng = np.random.default_rng(seed)
+        X = np.array([*rng.uniform(-0.08, 0.08, 2), rng.uniform(0.3, 0.45), 0.0, 0.0, 0.0])
+        Xd = np.array([*rng.normal(scale=0.1, size=3), 0.0, 0.0, 0.0])
+        direction = rng.normal(size=3)
+        direction /= np.linalg.norm(direction)
+        E, b, w, _ = _rows(X, Xd, Obstacle.moving(X[:3] + 0.1 * direction, [0, 0, 0], 0.02))
+        u = np.zeros(6)
+        u[:3] = rng.uniform(2.0, 8.0) * direction
+        _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
+        T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, EXACT)
+        if not (ok and T_u.min() > 0.0 and np.any(E @ u > b)):
+            continue
+        # u keeps the floor (the shortcut is tried); a floor just under u's tensions often
+        # binds once u gives way
+        floor = T_u.min() * rng.uniform(0.3, 1.0) ** 2
+        fast = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, floor, W, E, b, w, len(b),
+                        S, bias)  # fmt: skip
+        slow = give_way(X, Xd, u, T_u, tau_u, res_u, wide, closed, floor, W, E, b, w, len(b),
+                        S, bias)  # fmt: skip
+        assert fast[3] and fast[4] and slow[3] and slow[4]
+        for a, c in zip(fast[:3], slow[:3], strict=True):
+            np.testing.assert_allclose(a, c, rtol=1e-9, atol=1e-9)
+        regimes.add(bool(fast[1].min() <= floor + 1e-9))
+    assert regimes == {False, True}
 
 
 def _closing_run(seed, speeds=None):

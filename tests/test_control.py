@@ -8,7 +8,16 @@ from hypothesis import strategies as st
 import cablerobot as cr
 from cablerobot.core.control import feedback_linearization
 from cablerobot.core.give_way import tension_feasible_command
-from cablerobot.core.linalg import box_lsq, box_lsq_into, box_work, lower_bounded_lsq
+from cablerobot.core.linalg import (
+    box_lsq,
+    box_lsq_into,
+    box_work,
+    cholesky_solve_into,
+    lower_bounded_lsq,
+    lu_factor_into,
+    lu_solve_into,
+    solve_into,
+)
 from cablerobot.core.tension_distribution import METHOD_EXACT, Distribution
 
 vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
@@ -63,6 +72,41 @@ def test_box_lsq_into_reuses_its_buffers_without_carrying_state():
         np.testing.assert_array_equal(bw.x, x)
         fixed_seen += int(np.sum(bw.fixed))
     assert fixed_seen > 0  # the draws did bind bounds, so the reset of the set was exercised
+
+
+@given(st.integers(0, 10_000), st.sampled_from([3, 6]))
+def test_lu_factors_solve_bit_for_bit_as_the_one_pass_elimination(seed, m):
+    # the feedback linearization keeps its factors of S_Jᵀ for the give-way: the solve must
+    # stay the one-pass elimination's, bit for bit, with the same singularity verdict
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(m, m)) * 10.0 ** rng.integers(-3, 4, size=(m, m))
+    if seed % 5 == 0:
+        A[rng.integers(m)] = 0.0  # singular
+    if seed % 5 == 1:
+        A[:, 0] = A[:, 1]  # singular, found at a later pivot
+    b = rng.normal(size=m)
+    x1, M1 = np.empty(m), np.empty((m, m))
+    ok1 = solve_into(A, b, x1, M1)
+    M2, piv, x2 = np.empty((m, m)), np.zeros(m, np.int64), np.empty(m)
+    ok2 = lu_factor_into(A, M2, piv)
+    assert ok1 == ok2
+    if ok1:
+        lu_solve_into(M2, piv, b, x2)
+        assert np.array_equal(x1, x2)
+        np.testing.assert_allclose(A @ x2, b, atol=1e-6 * np.abs(A).max() * np.abs(x2).max())
+
+
+@given(st.integers(0, 10_000))
+def test_cholesky_solve_against_numpy_and_refuses_an_indefinite_matrix(seed):
+    rng = np.random.default_rng(seed)
+    B = rng.normal(size=(6, 6))
+    H = B @ B.T + 1e-3 * np.eye(6)
+    b = rng.normal(size=6)
+    x, L = np.empty(6), np.empty((6, 6))
+    assert cholesky_solve_into(H, b, x, L)
+    np.testing.assert_allclose(x, np.linalg.solve(H, b), rtol=1e-6, atol=1e-9)
+    H[3, 3] = -1.0
+    assert not cholesky_solve_into(H, b, x, L)
 
 
 def test_tension_feasible_command_keeps_the_floor_and_is_the_nearest():

@@ -13,7 +13,7 @@ from numba import njit
 
 from .dynamics import DynamicsWork, dynamics_work, generalized_force_into
 from .kinematics import cable_state
-from .linalg import solve_into
+from .linalg import lu_factor_into, lu_solve_into
 from .motors import drum_motion_into, motor_torques_into
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
 from .tension_distribution import METHOD_EXACT, distribute_into
@@ -25,7 +25,8 @@ class ControlWork(NamedTuple):
     w: np.ndarray  #: (6,) generalised force D̂ v + Ĉ + ĝ̂ [N, N·m]
     wrench: np.ndarray  #: (6,) −w, the wrench the cables must produce
     A: np.ndarray  #: (6, n) S_Jᵀ
-    lu: np.ndarray  #: (6, 6) elimination scratch of the square solve
+    lu: np.ndarray  #: (6, 6) LU factors of S_Jᵀ, exact distribution (``lu_factor_into``)
+    piv: np.ndarray  #: (6,) int, their row exchanges
     betad: np.ndarray  #: (n,) drum speeds [rad/s]
     betadd: np.ndarray  #: (n,) drum accelerations the command asks for [rad/s²]
     dynamics: DynamicsWork  #: scratch of the model's dynamics
@@ -34,8 +35,9 @@ class ControlWork(NamedTuple):
 @njit(cache=True)
 def control_work(n):
     """An uninitialised :class:`ControlWork` for ``n`` cables."""
-    return ControlWork(np.empty(6), np.empty(6), np.empty((6, n)), np.empty((6, 6)), np.empty(n),
-                       np.empty(n), dynamics_work())  # fmt: skip
+    return ControlWork(np.empty(6), np.empty(6), np.empty((6, n)), np.empty((6, 6)),
+                       np.zeros(6, np.int64), np.empty(n), np.empty(n),
+                       dynamics_work())  # fmt: skip
 
 
 @njit(cache=True)
@@ -156,7 +158,10 @@ def feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, 
         for i in range(n):
             A[k, i] = S[i, k]
     if dist.method == METHOD_EXACT:
-        ok = solve_into(A, wrench, T, cw.lu)
+        # the factors stay in cw for the give-way (cablerobot.core.give_way)
+        ok = lu_factor_into(A, cw.lu, cw.piv)
+        if ok:
+            lu_solve_into(cw.lu, cw.piv, wrench, T)
         residual = 0.0
     else:
         residual, ok = distribute_into(A, wrench, model_hat.t_min, model_hat.t_max, dist, T)

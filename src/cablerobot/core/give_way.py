@@ -17,8 +17,18 @@ from numba import njit
 from .control import control_work, feedback_linearization_given, feedback_linearization_into
 from .dynamics import rotational_inertia_into
 from .kinematics import cable_state
-from .linalg import BoxWork, box_lsq_into, box_work, solve_into
+from .linalg import (
+    BoxWork,
+    box_lsq_into,
+    box_work,
+    cholesky_solve_into,
+    lu_solve_into,
+    min_of,
+    solve_into,
+)
+from .motors import drum_motion_into, motor_torques_into
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
+from .tension_distribution import METHOD_EXACT
 
 #: weight of a crossed limit in :func:`tension_feasible_command`, against 1 for the command
 #: (10 to 100 give the same campaign rate; 1e4, a near-hard limit, lets the give-way run the
@@ -41,6 +51,9 @@ class GiveWayWork(NamedTuple):
     crossed: np.ndarray  #: (k,) bool, the rows a pass penalises
     lu: np.ndarray  #: (n, n) elimination scratch
     box: BoxWork  #: scratch of the bounded least squares
+    Hv: np.ndarray  #: (6, 6) the normal matrix of :func:`penalty_passes_into`
+    fv: np.ndarray  #: (6,) its right-hand side
+    luv: np.ndarray  #: (6, 6) its elimination scratch
 
 
 @njit(cache=True)
@@ -48,7 +61,8 @@ def give_way_work(n, k):
     """A :class:`GiveWayWork` for ``n`` cables and up to ``k`` rows."""
     return GiveWayWork(np.empty((6, n)), np.empty((n, n)), np.empty((k, n)), np.empty((n, n)),
                        np.empty(n), np.empty(n), np.empty(n), np.full(n, np.inf), np.empty(6),
-                       np.zeros(k, np.bool_), np.empty((n, n)), box_work(n))  # fmt: skip
+                       np.zeros(k, np.bool_), np.empty((n, n)), box_work(n), np.empty((6, 6)),
+                       np.empty(6), np.empty((6, 6)))  # fmt: skip
 
 
 @njit(cache=True)
@@ -140,11 +154,85 @@ def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, w
     tau = tau_u.copy()
     gw = give_way_work(n, max(n_bound, 1))
     o, od = X[3:6], Xd[3:6]
+    P, Pd = euler_rate_matrix(o), euler_rate_matrix_dot(o, od)
+    cw = control_work(n)
+    # give_way_into reads u's linearization from cw, as the loops leave it there
+    feedback_linearization_into(Xd, u, model_hat, dist, S, P, Pd, bias, T, tau, cw)
+    for i in range(n):
+        T[i], tau[i] = T_u[i], tau_u[i]
     changed, ok, residual = give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound,
-                                          weights, n_bound, Xd, S, euler_rate_matrix(o),
-                                          euler_rate_matrix_dot(o, od), bias, gw, control_work(n),
-                                          T, tau)  # fmt: skip
+                                          weights, n_bound, Xd, S, P, Pd, bias, gw, cw, T,
+                                          tau)  # fmt: skip
     return gw.v.copy(), T, tau, changed, ok, residual
+
+
+@njit(cache=True, _nrt=False)
+def penalty_passes_into(u, W, E, bound, weights, n_bound, gw):
+    """The penalised problem of :func:`tension_feasible_command` without the tension floor,
+    solved in the command: ``gw.v`` minimises ``(v − u)ᵀ W (v − u) + Σ_j w_j max(0, E_j·v −
+    bound_j)²``; returns ``ok`` (False where the normal matrix is singular).
+
+    The same passes as :func:`give_way_into`'s (each penalises exactly the rows the previous
+    one crossed, starting from the rows ``u`` breaks, until that set repeats), on the 6 × 6
+    normal matrix ``W + Σ w_j E_jᵀ E_j`` instead of one in the tensions: where the floor
+    turns out not to bind, this is the whole answer, with no tension map to build.
+    """
+    H, f, v, crossed = gw.Hv, gw.fv, gw.v, gw.crossed
+    for j in range(n_bound):
+        crossed[j] = row_broken(E, j, u, bound)
+    for _ in range(2 * n_bound + 1):
+        for a in range(6):
+            s = 0.0
+            for b in range(6):
+                H[a, b] = W[a, b]
+                s += W[a, b] * u[b]
+            f[a] = s
+        for j in range(n_bound):
+            if crossed[j]:
+                w = weights[j]
+                for a in range(6):
+                    wa = w * E[j, a]
+                    f[a] += wa * bound[j]
+                    for b in range(6):
+                        H[a, b] += wa * E[j, b]
+        if not cholesky_solve_into(H, f, v, gw.luv):
+            return False
+        changed_set = False
+        for j in range(n_bound):
+            now = row_broken(E, j, v, bound)
+            if now != crossed[j]:
+                crossed[j] = now
+                changed_set = True
+        if not changed_set:
+            break
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def exact_tension_change_into(u, v, model_hat, P, gw, cw):
+    """``gw.d0 = S_J⁻ᵀ D̂ (u − v)``: how the paper's exact distribution (six cables) changes the
+    tensions when the command ``u`` becomes ``v`` (Eq. (6) is affine in the command), solved
+    with the factors of ``S_Jᵀ`` that ``u``'s feedback linearization left in ``cw``."""
+    dw = cw.dynamics
+    rhs = cw.wrench  # the change of the wrench the cables must produce
+    rotational_inertia_into(P, model_hat.inertia, dw.IP, dw.rot)
+    for k in range(3):
+        rhs[k] = model_hat.mass * (u[k] - v[k])
+        rhs[3 + k] = (dw.rot[k, 0] * (u[3] - v[3]) + dw.rot[k, 1] * (u[4] - v[4])
+                      + dw.rot[k, 2] * (u[5] - v[5]))  # fmt: skip
+    lu_solve_into(cw.lu, cw.piv, rhs, gw.d0)
+
+
+@njit(cache=True, _nrt=False)
+def exact_command_into(T_u, dT, v, model_hat, S, bias, Xd, cw, T, tau):
+    """``T = T_u + dT`` and the torques of Eq. (2) for the command ``v`` (the exact
+    distribution: the tensions :func:`cablerobot.core.control.feedback_linearization_into`
+    would give ``v``, without solving for them again). ``T_u`` may be ``T`` itself."""
+    for i in range(T.shape[0]):
+        T[i] = T_u[i] + dT[i]
+    drum_motion_into(S, Xd, v, bias, model_hat.drum_radius, cw.betad, cw.betadd)
+    motor_torques_into(T, cw.betadd, cw.betad, model_hat.drum_radius, model_hat.drum_inertia,
+                       model_hat.viscous, tau)  # fmt: skip
 
 
 @njit(cache=True, _nrt=False)
@@ -176,7 +264,8 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
     gw : GiveWayWork
         Buffers; ``gw.v`` is written with the command found (``u`` where none was).
     cw : ControlWork
-        Scratch of the feedback linearization of that command.
+        As ``u``'s feedback linearization at this state left it (its factors of ``S_Jᵀ`` serve
+        the exact distribution), then the scratch of the command's own.
     T, tau : ndarray, shape (n,)
         Written with its tensions [N] and torques [N·m] (Eq. (6)); left as they were where
         ``ok`` is False.
@@ -202,6 +291,18 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
         gw.v,
         gw.crossed,
     )
+    if dist.method == METHOD_EXACT and n == 6 and min_of(T_u) >= floor:
+        # most calls of the barrier filter: u keeps the floor and breaks a barrier row. If the
+        # answer without the floor keeps it too, it is the answer, found without the tension
+        # map below
+        if penalty_passes_into(u, W, E, bound, weights, n_bound, gw):
+            exact_tension_change_into(u, v, model_hat, P, gw, cw)
+            keeps = True
+            for i in range(n):
+                keeps = keeps and T_u[i] + gw.d0[i] >= floor
+            if keeps:
+                exact_command_into(T_u, gw.d0, v, model_hat, S, bias, Xd, cw, T, tau)
+                return True, True, 0.0
     for k in range(6):
         v[k] = u[k]
     # N = −D̂⁻¹ S_Jᵀ column by column, with D̂ = blockdiag(m I, Pᵀ I P) (Eq. (1))
@@ -289,5 +390,7 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
                 changed_set = True
         if not changed_set:
             break
+    # (with the exact distribution these are T_u + d; solved afresh, the guarded law's
+    # commands stay bit for bit those of the record in tests/data)
     ok, residual = feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw)
     return True, ok, residual

@@ -86,6 +86,110 @@ def solve_leading_into(A, b, x, M, m):
     return True
 
 
+@njit(cache=True, _nrt=False)
+def lu_factor_into(A, M, piv):
+    """LU factors of the square ``A`` with partial pivoting, into ``M`` and ``piv``: returns ``ok``.
+
+    The elimination of :func:`solve_into`, operation for operation, with its multipliers kept
+    below ``M``'s diagonal and the row exchanged at step ``k`` in ``piv[k]``, so that
+    :func:`lu_solve_into` solves one system or several with the factors of one elimination,
+    each bit for bit as :func:`solve_into` would (the same singularity test, too).
+    """
+    m = A.shape[0]
+    for i in range(m):
+        for j in range(m):
+            M[i, j] = A[i, j]
+    scale = 0.0
+    for i in range(m):
+        for j in range(m):
+            if abs(M[i, j]) > scale:
+                scale = abs(M[i, j])
+    if scale == 0.0 or not np.isfinite(scale):
+        return False
+    tol = 1e-12 * scale
+    for k in range(m):
+        p = k
+        big = abs(M[k, k])
+        for i in range(k + 1, m):
+            if abs(M[i, k]) > big:
+                big = abs(M[i, k])
+                p = i
+        if big <= tol:
+            return False
+        piv[k] = p
+        if p != k:
+            for j in range(m):
+                M[k, j], M[p, j] = M[p, j], M[k, j]
+        for i in range(k + 1, m):
+            f = M[i, k] / M[k, k]
+            if f != 0.0:
+                for j in range(k + 1, m):
+                    M[i, j] -= f * M[k, j]
+            M[i, k] = f
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def lu_solve_into(M, piv, b, x):
+    """Solve ``A x = b`` into ``x`` with the factors of :func:`lu_factor_into` (``ok`` True)."""
+    m = M.shape[0]
+    for i in range(m):
+        x[i] = b[i]
+    for k in range(m):
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    for k in range(m):
+        for i in range(k + 1, m):
+            f = M[i, k]
+            if f != 0.0:
+                x[i] -= f * x[k]
+    for k in range(m - 1, -1, -1):
+        s = x[k]
+        for j in range(k + 1, m):
+            s -= M[k, j] * x[j]
+        x[k] = s / M[k, k]
+
+
+@njit(cache=True, _nrt=False)
+def cholesky_solve_into(H, b, x, L):
+    """Solve ``H x = b`` for a symmetric positive-definite ``H`` by its Cholesky factor (written
+    into ``L``'s lower triangle); returns ``ok``, False where a pivot is not positive beyond
+    ``1e-12`` of ``H``'s largest diagonal entry (``H`` not positive definite to working
+    precision). About half the work of :func:`solve_into`, with no pivot search."""
+    m = H.shape[0]
+    big = 0.0
+    for i in range(m):
+        big = max(big, H[i, i])
+    if not (big > 0.0 and np.isfinite(big)):
+        return False
+    tol = 1e-12 * big
+    for j in range(m):
+        s = H[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if s <= tol:
+            return False
+        ljj = np.sqrt(s)
+        L[j, j] = ljj
+        for i in range(j + 1, m):
+            t = H[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / ljj
+    for i in range(m):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
+    for i in range(m - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, m):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+    return True
+
+
 @njit(cache=True, inline="always")
 def matvec(A, x):
     """``A @ x`` by explicit loops (numba's ``@`` calls BLAS, slow at these sizes)."""
