@@ -1,6 +1,7 @@
 """The barrier-function safety filter (core.avoidance_cbf): its rows, its QP, its runs."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -278,15 +279,19 @@ def test_the_barrier_law_round_trips_through_a_scenario_file(tmp_path):
 
     sc = cr.load_scenario("sec32-ee-o1")
     av = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
-                           law="cbf", barrier_rate=2.5, barrier_margin=0.01)  # fmt: skip
+                           law="cbf", barrier_rate=2.5, barrier_margin=0.01, observer_time=0.2,
+                           observer_band=0.03)  # fmt: skip
     path = tmp_path / "cbf.toml"
     path.write_text(scenario_toml(sc.with_changes(avoidance=av), "icasbot"))
     again = cr.load_scenario(path)
     assert again.avoidance.law == "cbf"
     assert (again.avoidance.barrier_rate, again.avoidance.barrier_margin) == (2.5, 0.01)
+    assert (again.avoidance.observer_time, again.avoidance.observer_band) == (0.2, 0.03)
 
 
-@pytest.mark.parametrize(("key", "value"), [("barrier_rate", 0.0), ("barrier_margin", -0.01)])
+@pytest.mark.parametrize(("key", "value"), [("barrier_rate", 0.0), ("barrier_margin", -0.01),
+                                          ("observer_time", -0.1), ("observer_band", 0.0),
+                                          ("observer_time", float("nan"))])  # fmt: skip
 def test_bad_barrier_settings_name_their_field(key, value):
     from cablerobot.errors import ConfigError
 
@@ -322,3 +327,50 @@ def test_the_filters_nominal_command_has_no_guard():
             np.testing.assert_allclose(E @ work.u, b, atol=1e-12)
     up = np.array([0.0, 0.0, -1.0])  # towards the obstacle (z down)
     assert u["cbf"][:3] @ up > u["guarded"][:3] @ up + 1.0  # the guard brakes by over 1 m/s²
+
+
+def test_the_acceleration_error_estimate_converges_to_a_constant_error():
+    # rates integrated from random commands plus a constant error: the estimate converges to
+    # that error at the low-pass's rate; τ_o = 0 leaves it alone; observed = 0 restarts it
+    from cablerobot.core.accel_observer import observe_into
+
+    rng = np.random.default_rng(3)
+    h, tau_o = 1e-3, 0.1
+    delta = np.array([0.1, -0.2, 0.9, 0.05, 0.0, -0.03])
+    est, last_rate, last_cmd, observed = np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1)
+    Xd = np.zeros(6)
+    errors = []
+    for _ in range(1500):
+        observe_into(tau_o, Xd, h, est, last_rate, last_cmd, observed)
+        errors.append(np.abs(est - delta).max())
+        last_cmd[:] = rng.normal(scale=3.0, size=6)
+        Xd = Xd + h * (last_cmd + delta)
+    assert errors[100] > 0.3 * np.abs(delta).max()  # one time constant: far from it yet
+    assert errors[-1] < 1e-5
+    frozen = est.copy()
+    observe_into(0.0, Xd + 1.0, h, est, last_rate, last_cmd, observed)
+    assert np.array_equal(est, frozen) and observed[0] == 1500
+    observed[0] = 0.0
+    observe_into(tau_o, Xd, h, est, last_rate, last_cmd, observed)
+    assert np.all(est == 0.0) and np.array_equal(last_rate, Xd)
+
+
+def test_the_estimate_frees_a_cable_held_against_an_obstacle():
+    # a hard-campaign case (seed 2, case 193; the plant carries 0.1 kg the model does not
+    # know): without the estimate the barrier holds a cable against an obstacle and the
+    # unknown load's share along the barrier balances the weak horizontal pull, 26 cm short
+    # of the goal; with it the robot reaches the goal, every barrier kept
+    sc = cr.load_scenario(Path(__file__).parent / "data" / "hard-seed2-case193.toml")
+    goal = np.asarray(sc.goal[:3])
+    free = cr.simulate(sc.with_changes(obstacles=()), warn=False)
+    free_error = np.linalg.norm(free.X[-1, :3] - goal)
+    errors = {}
+    for tau_o in (0.0, sc.avoidance.observer_time):
+        run = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, observer_time=tau_o))
+        r = cr.simulate(run, warn=False)
+        errors[tau_o] = np.linalg.norm(r.X[-1, :3] - goal)
+        clearance = min(r.avoidance["ee_clearance"].min(), r.avoidance["cable_clearance"].min())
+        assert clearance > sc.avoidance.barrier_margin
+    assert sc.avoidance.observer_time > 0.0
+    assert errors[0.0] > free_error + 0.1
+    assert errors[sc.avoidance.observer_time] < free_error + 0.01

@@ -164,6 +164,14 @@ class AvoidanceSettings:
         floor change the command within a few samples; 2 ms (about 80 Hz, within a DC motor's
         current-loop bandwidth) removes that sample-rate content. The continuous loop only:
         the digital loop's outer period is far longer.
+    observer_time : float
+        Barrier filter only: time constant of its estimate of the model's acceleration error
+        [s] (0: no estimate). Near an obstacle the filter subtracts the estimate from its
+        command and writes its barriers for the acceleration the plant will have
+        (:mod:`cablerobot.core.accel_observer`). The continuous loop only.
+    observer_band : float
+        Barrier filter only: the estimate's share fades in from 0 at the safety sphere to 1
+        this far inside it [m].
     """
 
     safety_radius: float
@@ -183,6 +191,8 @@ class AvoidanceSettings:
     barrier_margin: float = 0.005
     barrier_accel_error: float = 1.0
     command_smoothing: float = COMMAND_SMOOTHING
+    observer_time: float = 0.1
+    observer_band: float = 0.05
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -207,6 +217,8 @@ class AvoidanceSettings:
         set_("barrier_accel_error", d_max)
         smoothing = as_float(self.command_smoothing, "command_smoothing", nonnegative=True)
         set_("command_smoothing", smoothing)
+        set_("observer_time", as_float(self.observer_time, "observer_time", nonnegative=True))
+        set_("observer_band", as_float(self.observer_band, "observer_band", positive=True))
         if self.alpha_cap is not None:
             set_("alpha_cap", as_float(self.alpha_cap, "alpha_cap", positive=True))
         if self.law not in LAWS:
@@ -238,6 +250,8 @@ class AvoidanceSettings:
             barrier_margin=self.barrier_margin,
             barrier_accel_error=self.barrier_accel_error,
             smoothing=self.command_smoothing,
+            observer_time=self.observer_time,
+            observer_band=self.observer_band,
         )
 
 
@@ -262,4 +276,6 @@ def no_avoidance(ee_radius):
         barrier_margin=0.0,
         barrier_accel_error=0.0,
         smoothing=0.0,
+        observer_time=0.0,
+        observer_band=1.0,
     )

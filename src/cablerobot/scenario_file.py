@@ -186,7 +186,7 @@ def _avoidance(top):
         "enabled", "safety_radius", "alpha", "alpha_cable", "q_pos", "q_vel", "r",
         "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
         "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
-        "barrier_accel_error", "command_smoothing",
+        "barrier_accel_error", "command_smoothing", "observer_time", "observer_band",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -208,6 +208,8 @@ def _avoidance(top):
             barrier_margin=t.get("barrier_margin", 0.005),
             barrier_accel_error=t.get("barrier_accel_error", 1.0),
             command_smoothing=t.get("command_smoothing", COMMAND_SMOOTHING),
+            observer_time=t.get("observer_time", 0.1),
+            observer_band=t.get("observer_band", 0.05),
         )
     except ConfigError as exc:
         raise t.wrap(exc) from exc

@@ -92,9 +92,12 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
             lines.append(f"alpha_cable = {_num(a.alpha_cable)}")
         if a.alpha_cap is not None:
             lines.append(f"alpha_cap = {_num(a.alpha_cap)}")
-        barrier = (a.barrier_rate, a.barrier_margin, a.barrier_accel_error)
-        if a.law == "cbf" or barrier != (8.0, 0.005, 1.0):
+        barrier = (a.barrier_rate, a.barrier_margin, a.barrier_accel_error, a.observer_time,
+                   a.observer_band)  # fmt: skip
+        if a.law == "cbf" or barrier != (8.0, 0.005, 1.0, 0.1, 0.05):
             lines += [f"barrier_rate = {_num(a.barrier_rate)}",
                       f"barrier_margin = {_num(a.barrier_margin)}",
-                      f"barrier_accel_error = {_num(a.barrier_accel_error)}"]  # fmt: skip
+                      f"barrier_accel_error = {_num(a.barrier_accel_error)}",
+                      f"observer_time = {_num(a.observer_time)}",
+                      f"observer_band = {_num(a.observer_band)}"]  # fmt: skip
     return "\n".join(lines) + "\n"

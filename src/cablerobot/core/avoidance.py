@@ -15,9 +15,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .accel_observer import compensate_into, nearest_distance
 from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
 from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
+from .avoidance_threat import ramp
 from .control import add_regulator_input
 from .give_way import PENALTY_WEIGHT, breaks_rows
 from .linalg import min_of
@@ -59,6 +61,8 @@ class AvoidSettings(NamedTuple):
     barrier_margin: float  #: barrier filter: δ, the clearance its barriers keep [m]
     barrier_accel_error: float  #: barrier filter: acceleration error it is robust to [m/s²]
     smoothing: float  #: guarded law: time constant of its command low-pass (0: none) [s]
+    observer_time: float  #: barrier filter: time constant of its acceleration-error estimate [s]
+    observer_band: float  #: barrier filter: depth over which the estimate's share fades in [m]
 
 
 class AvoidWork(NamedTuple):
@@ -76,6 +80,10 @@ class AvoidWork(NamedTuple):
     weights: np.ndarray  #: (k,) each row's penalty weight in the give-way
     T_held: np.ndarray  #: (n,) guarded law: the tensions it commanded last, low-passed [N]
     tau_held: np.ndarray  #: (n,) … and the torques [N·m]
+    accel_error: np.ndarray  #: (6,) barrier filter: estimate Δ̂ of Ẍ − v (accel_observer)
+    last_rate: np.ndarray  #: (6,) Ẋ at the last control step
+    last_cmd: np.ndarray  #: (6,) the command sent at the last control step
+    observed: np.ndarray  #: (1,) control steps observed in this run (0: start afresh)
 
 
 @njit(cache=True)
@@ -88,8 +96,8 @@ def avoidance_workspace(m, n):
         metric[i, i] = ROTATION_LEVER * ROTATION_LEVER
     return AvoidWork(np.zeros(6), np.zeros(6), np.zeros(m), np.zeros((m, n)),
                      np.full((m, 3), np.nan), threat_buffers(k), metric, np.zeros((kb, 6)),
-                     np.zeros(kb), np.full(kb, PENALTY_WEIGHT), np.zeros(n),
-                     np.zeros(n))  # fmt: skip
+                     np.zeros(kb), np.full(kb, PENALTY_WEIGHT), np.zeros(n), np.zeros(n),
+                     np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1))  # fmt: skip
 
 
 @njit(cache=True)
@@ -208,6 +216,11 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
     if avoid.law == LAW_CBF:
         n_bound = barrier_rows_into(X, Xd, R, P, Pd, anchors, obstacles.radius, geometry, avoid,
                                     work.limits, work.bounds, work.weights, n_bound)  # fmt: skip
+        if avoid.observer_time > 0.0:
+            d = nearest_distance(X, geometry.centers, geometry.dist, avoid.ee_on, avoid.cables_on)
+            w = ramp(avoid.safety_radius - d, 0.0, avoid.observer_band)
+            if w > 0.0:
+                compensate_into(work.u, work.limits, work.bounds, n_bound, work.accel_error, w)
     return n_bound
 
 

@@ -33,7 +33,10 @@ way never pushes a part towards an obstacle harder than the nominal law did; the
 are added with a weight ``BARRIER_WEIGHT`` times the
 command's and the tension floor as a hard bound, and the command actually sent is the solution
 of that small QP (:func:`cablerobot.core.give_way.give_way_into`), computed only where the nominal
-command breaks a barrier row or the floor.
+command breaks a barrier row or the floor. Before that, near an obstacle, the nominal command
+and every row are shifted by the filter's estimate of ``Δ``
+(:mod:`cablerobot.core.accel_observer`); the robustness share above is kept whole (halved, it
+cost collisions on the tuning seeds).
 
 Derivatives: with ``r`` from the obstacle centre ``c`` to the nearest point ``q`` of the part,
 ``d = ‖r‖``, ``n̂ = r / d`` and ``w = q̇ − ċ``,

@@ -20,7 +20,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .accel_observer import observe_into
 from .avoidance import (
+    LAW_CBF,
     AvoidWork,
     any_near,
     avoidance_terms_into,
@@ -230,6 +232,7 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
     avoid_any = (avoid.ee_on or avoid.cables_on) and n_obs > 0
     smoothed = False  # the guarded law's command low-pass acted at the last control step
     rows = logs.X.shape[0]
+    work.observed[0] = 0.0  # the acceleration-error estimate starts afresh with each run
     reset_extremes(ext)
     k = 0
     while True:
@@ -240,6 +243,9 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
             scene_geometry_rotated_into(X, cs.R, k * dt, plant.anchors, plant.attachments,
                                         obstacles, geometry)  # fmt: skip
         if k % ctrl_every == 0:
+            if avoid.law == LAW_CBF:
+                observe_into(avoid.observer_time, Xd, dt * ctrl_every, work.accel_error,
+                             work.last_rate, work.last_cmd, work.observed)  # fmt: skip
             # avoidance_input_into, in parts: the law's call is made only where it acts
             main_signal_into(X, Xd, X_goal, K, work.u, work.u_main, work.ee_active,
                              work.cable_active, work.setpoints)  # fmt: skip
@@ -259,6 +265,11 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
                     work.limits, work.bounds, work.weights, n_bound, Xd, cs.S, cs.P, cs.Pd,
                     cs.bias, gw, cw, Tc, tau,
                 )  # fmt: skip
+                sent = gw.v
+            else:
+                sent = work.u
+            for c in range(6):
+                work.last_cmd[c] = sent[c]  # what the observer compares the next rate with
             smoothed = okc and smooth_command_into(avoid, near, dt * ctrl_every, Tc, tau, work,
                                                    smoothed)  # fmt: skip
             if not okc:

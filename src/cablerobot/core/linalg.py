@@ -109,12 +109,12 @@ def lu_factor_into(A, M, piv):
     tol = 1e-12 * scale
     for k in range(m):
         p = k
-        big = abs(M[k, k])
+        pivot = abs(M[k, k])
         for i in range(k + 1, m):
-            if abs(M[i, k]) > big:
-                big = abs(M[i, k])
+            if abs(M[i, k]) > pivot:
+                pivot = abs(M[i, k])
                 p = i
-        if big <= tol:
+        if pivot <= tol:
             return False
         piv[k] = p
         if p != k:
