@@ -134,6 +134,19 @@ def row_broken(E, j, x, bound):
     return e > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
 
 
+@njit(cache=True, inline="always")
+def recross(E, x, bound, n_bound, crossed):
+    """Set ``crossed[j]`` to whether ``x`` breaks row ``j`` (``j < n_bound``); returns whether
+    that set changed (a pass of the give-way's penalty iteration has converged when not)."""
+    changed = False
+    for j in range(n_bound):
+        now = row_broken(E, j, x, bound)
+        if now != crossed[j]:
+            crossed[j] = now
+            changed = True
+    return changed
+
+
 @njit(cache=True, _nrt=False)
 def breaks_rows(u, E, bound, weights, n_bound, min_weight):
     """True if ``u`` breaks a row ``E_j·u ≤ bound_j`` (``j < n_bound``) of weight ≥
@@ -197,13 +210,7 @@ def penalty_passes_into(u, W, E, bound, weights, n_bound, gw):
                         H[a, b] += wa * E[j, b]
         if not cholesky_solve_into(H, f, v, gw.luv):
             return False
-        changed_set = False
-        for j in range(n_bound):
-            now = row_broken(E, j, v, bound)
-            if now != crossed[j]:
-                crossed[j] = now
-                changed_set = True
-        if not changed_set:
+        if not recross(E, v, bound, n_bound, crossed):
             break
     return True
 
@@ -382,13 +389,7 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
             for a in range(n):
                 s += N[k, a] * d[a]
             v[k] = u[k] + s
-        changed_set = False
-        for j in range(n_bound):
-            now = row_broken(E, j, v, bound)
-            if now != crossed[j]:
-                crossed[j] = now
-                changed_set = True
-        if not changed_set:
+        if not recross(E, v, bound, n_bound, crossed):
             break
     # (with the exact distribution these are T_u + d; solved afresh, the guarded law's
     # commands stay bit for bit those of the record in tests/data)
