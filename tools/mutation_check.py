@@ -101,10 +101,8 @@ MUTANTS = (
            "        betadd[i] = -qdd / drum_radius[i]", "Eq. (6) torques: S_J-dot term dropped",
            T_CTL + T_DYN),
     # linear algebra and tension distribution
-    Mutant("core/linalg.py", "            if abs(M[i, k]) > big:", "            if abs(M[i, k]) > big and False:",
-           "solve: no pivoting", T_TD + T_CTL),
-    Mutant("core/linalg.py", "            if abs(M[i, k]) > pivot:",
-           "            if abs(M[i, k]) > pivot and False:", "LU factors: no pivoting", T_CTL),
+    Mutant("core/linalg.py", "        if abs(M[i, k]) > big:", "        if abs(M[i, k]) > big and False:",
+           "solve and LU factors: no pivoting", T_TD + T_CTL),
     Mutant("core/linalg.py", "return box_lsq(H, x0, lb, np.full(x0.shape[0], np.inf))",
            "return box_lsq(H, x0, lb - 1.0, np.full(x0.shape[0], np.inf))",
            "lower-bounded least squares: bound off by 1", T_TD + T_CTL),

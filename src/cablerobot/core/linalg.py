@@ -43,12 +43,11 @@ def solve_into(A, b, x, M):
 
 
 @njit(cache=True, inline="always")
-def solve_leading_into(A, b, x, M, m):
-    """:func:`solve_into` on the leading ``m × m`` block of ``A`` and the first ``m`` entries of
-    ``b``, ``x`` and rows and columns of ``M`` (buffers sized for the largest system, reused
-    for smaller ones). Returns ``ok``."""
+def copy_with_tolerance(A, M, m):
+    """Copy the leading ``m × m`` block of ``A`` into ``M``; returns the pivot tolerance of the
+    elimination, ``1e-12`` of its largest entry, or ``-1`` where that entry is zero or not
+    finite (singular)."""
     for i in range(m):
-        x[i] = b[i]
         for j in range(m):
             M[i, j] = A[i, j]
     scale = 0.0
@@ -57,15 +56,35 @@ def solve_leading_into(A, b, x, M, m):
             if abs(M[i, j]) > scale:
                 scale = abs(M[i, j])
     if scale == 0.0 or not np.isfinite(scale):
+        return -1.0
+    return 1e-12 * scale
+
+
+@njit(cache=True, inline="always")
+def pivot_row(M, k, m):
+    """Partial pivoting at step ``k``: the first row ``p ≥ k`` of largest ``|M[p, k]|``, and
+    that value."""
+    p = k
+    big = abs(M[k, k])
+    for i in range(k + 1, m):
+        if abs(M[i, k]) > big:
+            big = abs(M[i, k])
+            p = i
+    return p, big
+
+
+@njit(cache=True, inline="always")
+def solve_leading_into(A, b, x, M, m):
+    """:func:`solve_into` on the leading ``m × m`` block of ``A`` and the first ``m`` entries of
+    ``b``, ``x`` and rows and columns of ``M`` (buffers sized for the largest system, reused
+    for smaller ones). Returns ``ok``."""
+    for i in range(m):
+        x[i] = b[i]
+    tol = copy_with_tolerance(A, M, m)
+    if tol < 0.0:
         return False
-    tol = 1e-12 * scale
     for k in range(m):
-        p = k
-        big = abs(M[k, k])
-        for i in range(k + 1, m):
-            if abs(M[i, k]) > big:
-                big = abs(M[i, k])
-                p = i
+        p, big = pivot_row(M, k, m)
         if big <= tol:
             return False
         if p != k:
@@ -96,25 +115,12 @@ def lu_factor_into(A, M, piv):
     each bit for bit as :func:`solve_into` would (the same singularity test, too).
     """
     m = A.shape[0]
-    for i in range(m):
-        for j in range(m):
-            M[i, j] = A[i, j]
-    scale = 0.0
-    for i in range(m):
-        for j in range(m):
-            if abs(M[i, j]) > scale:
-                scale = abs(M[i, j])
-    if scale == 0.0 or not np.isfinite(scale):
+    tol = copy_with_tolerance(A, M, m)
+    if tol < 0.0:
         return False
-    tol = 1e-12 * scale
     for k in range(m):
-        p = k
-        pivot = abs(M[k, k])
-        for i in range(k + 1, m):
-            if abs(M[i, k]) > pivot:
-                pivot = abs(M[i, k])
-                p = i
-        if pivot <= tol:
+        p, big = pivot_row(M, k, m)
+        if big <= tol:
             return False
         piv[k] = p
         if p != k:
