@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 import cablerobot as cr
 from cablerobot.core import avoidance as av
-from cablerobot.core.avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
+from cablerobot.core.avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into, speed_row_into
 from cablerobot.core.control import feedback_linearization
 from cablerobot.core.give_way import give_way
 from cablerobot.core.kinematics import cable_state
@@ -280,18 +280,21 @@ def test_the_barrier_law_round_trips_through_a_scenario_file(tmp_path):
     sc = cr.load_scenario("sec32-ee-o1")
     av = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
                            law="cbf", barrier_rate=2.5, barrier_margin=0.01, observer_time=0.2,
-                           observer_band=0.03)  # fmt: skip
+                           observer_band=0.03, speed_limit=1.2)  # fmt: skip
     path = tmp_path / "cbf.toml"
     path.write_text(scenario_toml(sc.with_changes(avoidance=av), "icasbot"))
     again = cr.load_scenario(path)
     assert again.avoidance.law == "cbf"
     assert (again.avoidance.barrier_rate, again.avoidance.barrier_margin) == (2.5, 0.01)
     assert (again.avoidance.observer_time, again.avoidance.observer_band) == (0.2, 0.03)
+    assert again.avoidance.speed_limit == 1.2
 
 
 @pytest.mark.parametrize(("key", "value"), [("barrier_rate", 0.0), ("barrier_margin", -0.01),
                                           ("observer_time", -0.1), ("observer_band", 0.0),
-                                          ("observer_time", float("nan"))])  # fmt: skip
+                                          ("observer_time", float("nan")),
+                                          ("speed_limit", 0.0),
+                                          ("speed_limit", float("nan"))])  # fmt: skip
 def test_bad_barrier_settings_name_their_field(key, value):
     from cablerobot.errors import ConfigError
 
@@ -374,3 +377,60 @@ def test_the_estimate_frees_a_cable_held_against_an_obstacle():
     assert sc.avoidance.observer_time > 0.0
     assert errors[0.0] > free_error + 0.1
     assert errors[sc.avoidance.observer_time] < free_error + 0.01
+
+
+def _speed_avoid(limit):
+    a = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                          law="cbf", barrier_rate=RATE, barrier_accel_error=ACCEL_ERROR,
+                          speed_limit=limit)  # fmt: skip
+    return a.pack(R_EE)
+
+
+@given(st.integers(0, 10_000))
+@settings(max_examples=30, deadline=None)
+def test_the_speed_row_is_the_first_order_condition_by_finite_differences(seed):
+    # oracle: the speed's own rate of change, by a finite difference of ‖ẋ‖, for the
+    # acceleration v + Δ with the worst Δ of norm Δ_max: a command the row admits keeps
+    # ḣ + k h ≥ 0 for h = v̄ − ‖ẋ‖
+    rng = np.random.default_rng(seed)
+    limit = 1.5
+    Xd = np.zeros(6)
+    Xd[:3] = rng.normal(size=3)
+    Xd[:3] *= rng.uniform(0.55, 1.2) * limit / np.linalg.norm(Xd[:3])
+    Xd[3:] = rng.normal(scale=0.3, size=3)
+    limits, bounds, weights = np.zeros((3, 6)), np.zeros(3), np.zeros(3)
+    assert speed_row_into(Xd, _speed_avoid(limit), limits, bounds, weights, 1) == 2
+    assert weights[1] == BARRIER_WEIGHT
+    E, b = limits[1], bounds[1]
+    v = rng.normal(scale=3.0, size=6)
+    v += (b - E @ v - rng.uniform(0.0, 2.0)) * E / (E @ E)  # on the admitted side
+    dirn = Xd[:3] / np.linalg.norm(Xd[:3])
+    eps = 1e-7
+    speed = np.linalg.norm(Xd[:3])
+    h_dot = -(np.linalg.norm(Xd[:3] + eps * (v[:3] + ACCEL_ERROR * dirn)) - speed) / eps
+    assert h_dot + RATE * (limit - speed) >= -1e-5
+
+
+def test_the_speed_row_is_left_out_below_half_the_limit_and_without_one():
+    limits, bounds, weights = np.zeros((2, 6)), np.zeros(2), np.zeros(2)
+    slow = np.array([0.3, 0.4, 0.0, 0.0, 0.0, 0.0])  # 0.5 m/s
+    assert speed_row_into(slow, _speed_avoid(1.2), limits, bounds, weights, 0) == 0
+    assert speed_row_into(slow, _speed_avoid(0.9), limits, bounds, weights, 0) == 1
+    np.testing.assert_allclose(limits[0, :3], [0.6, 0.8, 0.0])
+    assert bounds[0] == pytest.approx(RATE * (0.9 - 0.5) - ACCEL_ERROR)
+    assert speed_row_into(10.0 * slow, _speed_avoid(None), limits, bounds, weights, 0) == 0
+
+
+def test_the_speed_limit_stops_the_fall_that_keeps_a_cable_barrier():
+    # a saved hard-campaign case: a crossing obstacle follows a cable towards its anchor and
+    # the filter, keeping the cable's barrier with the tension floor hard, lets the
+    # end-effector fall; without a limit the fall reaches several m/s
+    sc = cr.load_scenario(Path(__file__).parent / "data" / "hard-seed3-case42.toml")
+    assert sc.avoidance.speed_limit is None
+    top = {}
+    for limit in (None, 1.5):
+        run = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, speed_limit=limit))
+        r = cr.simulate(run, warn=False)
+        top[limit] = np.linalg.norm(r.Xd[:, :3], axis=1).max()
+    assert top[None] > 3.0
+    assert top[1.5] <= 1.5

@@ -39,6 +39,9 @@ MAX_SPEED = 0.35
 END_CLEARANCE = 0.04
 #: payload the plant carries beyond the model's [kg]
 LOAD_ERROR = 0.1
+#: the barrier filter's speed limit here [m/s]: about three times the fastest obstacle-free run
+#: of these tasks (0.56 m/s over 60 of them), so that it binds only where the filter flees
+SPEED_LIMIT = 1.5
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,11 @@ def base_scenario(law="guarded", duration=12.0):
         payload=1.0 + LOAD_ERROR,
         model_payload=1.0,
         avoidance=AvoidanceSettings(
-            safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0), law=law
+            safety_radius=0.25,
+            alpha=1.0,
+            weights=LQRSettings(10.0, 30.0, 1.0),
+            law=law,
+            speed_limit=SPEED_LIMIT,
         ),
         name="campaign-hard",
     )

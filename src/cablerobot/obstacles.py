@@ -172,6 +172,10 @@ class AvoidanceSettings:
     observer_band : float
         Barrier filter only: the estimate's share fades in from 0 at the safety sphere to 1
         this far inside it [m].
+    speed_limit : float, optional
+        Barrier filter only: the end-effector's largest translational speed [m/s], kept by a
+        first-order barrier ``v̄ − ‖ẋ‖ ≥ 0`` near obstacles (None: no limit). The filter's
+        escape of last resort on a suspended robot is to let it fall; this bounds how fast.
     """
 
     safety_radius: float
@@ -193,6 +197,7 @@ class AvoidanceSettings:
     command_smoothing: float = COMMAND_SMOOTHING
     observer_time: float = 0.1
     observer_band: float = 0.05
+    speed_limit: float | None = None
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -221,6 +226,8 @@ class AvoidanceSettings:
         set_("observer_band", as_float(self.observer_band, "observer_band", positive=True))
         if self.alpha_cap is not None:
             set_("alpha_cap", as_float(self.alpha_cap, "alpha_cap", positive=True))
+        if self.speed_limit is not None:
+            set_("speed_limit", as_float(self.speed_limit, "speed_limit", positive=True))
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if not isinstance(self.weights, LQRSettings):
@@ -252,6 +259,7 @@ class AvoidanceSettings:
             smoothing=self.command_smoothing,
             observer_time=self.observer_time,
             observer_band=self.observer_band,
+            speed_limit=np.inf if self.speed_limit is None else self.speed_limit,
         )
 
 
@@ -278,4 +286,5 @@ def no_avoidance(ee_radius):
         smoothing=0.0,
         observer_time=0.0,
         observer_band=1.0,
+        speed_limit=np.inf,
     )

@@ -187,6 +187,7 @@ def _avoidance(top):
         "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
         "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
         "barrier_accel_error", "command_smoothing", "observer_time", "observer_band",
+        "speed_limit",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -210,6 +211,7 @@ def _avoidance(top):
             command_smoothing=t.get("command_smoothing", COMMAND_SMOOTHING),
             observer_time=t.get("observer_time", 0.1),
             observer_band=t.get("observer_band", 0.05),
+            speed_limit=t.get("speed_limit", None),
         )
     except ConfigError as exc:
         raise t.wrap(exc) from exc

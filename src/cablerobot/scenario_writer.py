@@ -92,6 +92,8 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
             lines.append(f"alpha_cable = {_num(a.alpha_cable)}")
         if a.alpha_cap is not None:
             lines.append(f"alpha_cap = {_num(a.alpha_cap)}")
+        if a.speed_limit is not None:
+            lines.append(f"speed_limit = {_num(a.speed_limit)}")
         barrier = (a.barrier_rate, a.barrier_margin, a.barrier_accel_error, a.observer_time,
                    a.observer_band)  # fmt: skip
         if a.law == "cbf" or barrier != (8.0, 0.005, 1.0, 0.1, 0.05):

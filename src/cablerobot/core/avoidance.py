@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from .accel_observer import compensate_into, nearest_distance
-from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into
+from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into, speed_row_into
 from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
 from .avoidance_threat import ramp
@@ -63,6 +63,7 @@ class AvoidSettings(NamedTuple):
     smoothing: float  #: guarded law: time constant of its command low-pass (0: none) [s]
     observer_time: float  #: barrier filter: time constant of its acceleration-error estimate [s]
     observer_band: float  #: barrier filter: depth over which the estimate's share fades in [m]
+    speed_limit: float  #: barrier filter: end-effector speed its speed barrier keeps [m/s] (inf)
 
 
 class AvoidWork(NamedTuple):
@@ -90,7 +91,7 @@ class AvoidWork(NamedTuple):
 def avoidance_workspace(m, n):
     """An :class:`AvoidWork` for ``m`` obstacles and ``n`` cables."""
     k = m * (n + 1) + 1  # every threat's approach bound and the fall limit
-    kb = k + m * (n + 1)  # and every part's barrier
+    kb = k + m * (n + 1) + 1  # and every part's barrier, and the speed barrier
     metric = np.eye(6)
     for i in range(3, 6):
         metric[i, i] = ROTATION_LEVER * ROTATION_LEVER
@@ -216,6 +217,7 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
     if avoid.law == LAW_CBF:
         n_bound = barrier_rows_into(X, Xd, R, P, Pd, anchors, obstacles.radius, geometry, avoid,
                                     work.limits, work.bounds, work.weights, n_bound)  # fmt: skip
+        n_bound = speed_row_into(Xd, avoid, work.limits, work.bounds, work.weights, n_bound)
         if avoid.observer_time > 0.0:
             d = nearest_distance(X, geometry.centers, geometry.dist, avoid.ee_on, avoid.cables_on)
             w = ramp(avoid.safety_radius - d, 0.0, avoid.observer_band)

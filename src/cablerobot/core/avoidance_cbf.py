@@ -62,8 +62,14 @@ the distance opening. With it the rows are exact; at an end of the segment (``s`
 nearest point is that end and the held form is exact. The barrier margin ``δ`` carries the
 1 ms hold of the command and the penalty's give where a barrier and the tension floor cannot
 both be kept.
+
+Where a speed limit ``v̄`` is set, one more row keeps ``v̄ − ‖ẋ‖ ≥ 0`` (relative degree one,
+:func:`speed_row_into`): with the tension floor hard, falling is the escape always open to a
+suspended robot, and a barrier that keeps asking for it would otherwise let the end-effector
+fall ever faster.
 """
 
+import numpy as np
 from numba import njit
 
 from .vec3 import cross, dot, norm, sub, vec
@@ -198,3 +204,34 @@ def barrier_rows_into(X, Xd, R, P, Pd, anchors, radius, geometry, avoid, limits,
                         d_max)  # fmt: skip
             q += 1
     return q
+
+
+@njit(cache=True, _nrt=False)
+def speed_row_into(Xd, avoid, limits, bounds, weights, q):
+    """Append the speed barrier's row, where it applies; returns the next free row.
+
+    ``h = v̄ − ‖ẋ‖ ≥ 0`` (``v̄ = avoid.speed_limit``, the end-effector's translational speed
+    in the world frame) has relative degree one, ``ḣ = −ẋ̂·ẍ``, so the filter keeps
+    ``ḣ + k h ≥ 0`` (``k = avoid.barrier_rate``), robust to ``‖Δ‖ ≤ Δ_max`` as the clearance
+    rows are:
+
+        ẋ̂·v ≤ k (v̄ − ‖ẋ‖) − Δ_max.
+
+    The row is written only above ``v̄ / 2``: below, its bound (``k v̄ / 2 − Δ_max``) leaves far
+    more than any regulator's push, and at rest its direction is not defined.
+
+    Why: with the tension floor as a hard bound, the one escape always open to a suspended
+    robot is to fall. A cable barrier met by an obstacle that follows the cable can keep
+    asking for it, and without a speed bound the filter let the end-effector reach 4.8 m/s
+    (a hard-campaign case, ten times the task's own top speed).
+    """
+    vbar = avoid.speed_limit
+    sp = np.sqrt(Xd[0] * Xd[0] + Xd[1] * Xd[1] + Xd[2] * Xd[2])
+    if not sp > 0.5 * vbar:  # also where the limit is inf (none)
+        return q
+    for a in range(3):
+        limits[q, a] = Xd[a] / sp
+        limits[q, 3 + a] = 0.0
+    bounds[q] = avoid.barrier_rate * (vbar - sp) - avoid.barrier_accel_error
+    weights[q] = BARRIER_WEIGHT
+    return q + 1
