@@ -54,6 +54,7 @@ T_AVG = ("tests/test_avoidance_guarded.py", "tests/test_avoidance.py", "tests/te
 T_SIM = ("tests/test_simulation.py", "tests/test_dynamics.py")
 T_DIG = ("tests/test_digital.py",)
 T_DLCC = ("tests/test_dlcc.py",)
+T_CBF = ("tests/test_avoidance_cbf.py",)
 
 MUTANTS = (
     # rotation
@@ -126,6 +127,12 @@ MUTANTS = (
     Mutant("core/avoidance_threat.py", "    bound = (SPEED_GAIN * (v_allowed - v_close) - a_b * v_close / v_allowed) / lam",
            "    bound = (SPEED_GAIN * (v_allowed - v_close) + a_b * v_close / v_allowed) / lam",
            "braking bound: sign of the curve's deceleration", T_AVG),
+    Mutant("core/avoidance_cbf.py", "    bounds[q] = 2.0 * k * h_dot + k * k * h + curv + s * (extra - d_max)",
+           "    bounds[q] = k * h_dot + k * k * h + curv + s * (extra - d_max)",
+           "barrier row: k instead of 2k on the clearance rate", T_CBF),
+    Mutant("core/avoidance_cbf.py", "    bounds[q] = avoid.barrier_rate * (vbar - sp) - avoid.barrier_accel_error",
+           "    bounds[q] = avoid.barrier_rate * (vbar - sp) + avoid.barrier_accel_error",
+           "speed row: robustness share added to the bound", T_CBF),
     # integrator
     Mutant("core/step.py", "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + 2.0 * a3[k] + a4[k])",
            "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + a3[k] + 2.0 * a4[k])", "RK4: stage weights",
