@@ -381,7 +381,8 @@ def _cmd_campaign(args):
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
         f"{s['collisions']} collisions, {s['runs'] - s['successes'] - s['collisions']} final "
-        f"errors above {bound}, {s['slack_runs']} runs with a slack cable; run status: "
+        f"errors above {bound}, {s['slack_runs']} run{'' if s['slack_runs'] == 1 else 's'} "
+        "with a slack cable; run status: "
         + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items()))
     )
     for f in s["failures"]:

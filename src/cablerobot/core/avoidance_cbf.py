@@ -223,7 +223,7 @@ def speed_row_into(Xd, avoid, limits, bounds, weights, q):
     Why: with the tension floor as a hard bound, the one escape always open to a suspended
     robot is to fall. A cable barrier met by an obstacle that follows the cable can keep
     asking for it, and without a speed bound the filter let the end-effector reach 4.8 m/s
-    (a hard-campaign case, ten times the task's own top speed).
+    in a hard-campaign case (the fastest obstacle-free run of those tasks: 0.56 m/s).
     """
     vbar = avoid.speed_limit
     sp = np.sqrt(Xd[0] * Xd[0] + Xd[1] * Xd[1] + Xd[2] * Xd[2])
