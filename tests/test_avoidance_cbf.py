@@ -25,10 +25,10 @@ ROBOT = cr.load_robot("icasbot")
 RATE, MARGIN, ACCEL_ERROR, R_EE = 4.0, 0.005, 0.8, 0.05
 
 
-def _avoid():
+def _avoid(speed_limit=None):
     a = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
                           law="cbf", barrier_rate=RATE, barrier_margin=MARGIN,
-                          barrier_accel_error=ACCEL_ERROR)  # fmt: skip
+                          barrier_accel_error=ACCEL_ERROR, speed_limit=speed_limit)  # fmt: skip
     return a.pack(R_EE)
 
 
@@ -379,13 +379,6 @@ def test_the_estimate_frees_a_cable_held_against_an_obstacle():
     assert errors[sc.avoidance.observer_time] < free_error + 0.01
 
 
-def _speed_avoid(limit):
-    a = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
-                          law="cbf", barrier_rate=RATE, barrier_accel_error=ACCEL_ERROR,
-                          speed_limit=limit)  # fmt: skip
-    return a.pack(R_EE)
-
-
 @given(st.integers(0, 10_000))
 @settings(max_examples=30, deadline=None)
 def test_the_speed_row_is_the_first_order_condition_by_finite_differences(seed):
@@ -399,7 +392,7 @@ def test_the_speed_row_is_the_first_order_condition_by_finite_differences(seed):
     Xd[:3] *= rng.uniform(0.55, 1.2) * limit / np.linalg.norm(Xd[:3])
     Xd[3:] = rng.normal(scale=0.3, size=3)
     limits, bounds, weights = np.zeros((3, 6)), np.zeros(3), np.zeros(3)
-    assert speed_row_into(Xd, _speed_avoid(limit), limits, bounds, weights, 1) == 2
+    assert speed_row_into(Xd, _avoid(limit), limits, bounds, weights, 1) == 2
     assert weights[1] == BARRIER_WEIGHT
     E, b = limits[1], bounds[1]
     v = rng.normal(scale=3.0, size=6)
@@ -414,11 +407,11 @@ def test_the_speed_row_is_the_first_order_condition_by_finite_differences(seed):
 def test_the_speed_row_is_left_out_below_half_the_limit_and_without_one():
     limits, bounds, weights = np.zeros((2, 6)), np.zeros(2), np.zeros(2)
     slow = np.array([0.3, 0.4, 0.0, 0.0, 0.0, 0.0])  # 0.5 m/s
-    assert speed_row_into(slow, _speed_avoid(1.2), limits, bounds, weights, 0) == 0
-    assert speed_row_into(slow, _speed_avoid(0.9), limits, bounds, weights, 0) == 1
+    assert speed_row_into(slow, _avoid(1.2), limits, bounds, weights, 0) == 0
+    assert speed_row_into(slow, _avoid(0.9), limits, bounds, weights, 0) == 1
     np.testing.assert_allclose(limits[0, :3], [0.6, 0.8, 0.0])
     assert bounds[0] == pytest.approx(RATE * (0.9 - 0.5) - ACCEL_ERROR)
-    assert speed_row_into(10.0 * slow, _speed_avoid(None), limits, bounds, weights, 0) == 0
+    assert speed_row_into(10.0 * slow, _avoid(None), limits, bounds, weights, 0) == 0
 
 
 def test_the_speed_limit_stops_the_fall_that_keeps_a_cable_barrier():

@@ -69,7 +69,6 @@ suspended robot, and a barrier that keeps asking for it would otherwise let the 
 fall ever faster.
 """
 
-import numpy as np
 from numba import njit
 
 from .vec3 import cross, dot, norm, sub, vec
@@ -226,7 +225,7 @@ def speed_row_into(Xd, avoid, limits, bounds, weights, q):
     in a hard-campaign case (the fastest obstacle-free run of those tasks: 0.56 m/s).
     """
     vbar = avoid.speed_limit
-    sp = np.sqrt(Xd[0] * Xd[0] + Xd[1] * Xd[1] + Xd[2] * Xd[2])
+    sp = norm(Xd)  # its first three entries: the translational speed
     if not sp > 0.5 * vbar:  # also where the limit is inf (none)
         return q
     for a in range(3):
