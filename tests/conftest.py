@@ -1,4 +1,13 @@
 import os
+import platform
+
+# OpenBLAS picks its kernels by CPU (AVX2 "Haswell", AVX-512 "SkylakeX", ...), and they round
+# differently: the LQR gains that scipy solves for differ in their last bits, and so does every
+# run after them (up to 5e-12 of the sec33-moving log's scale; a chaotic campaign run by 2e-5
+# in its final error). The fingerprints in tests/data hold bit for bit only under one kernel,
+# so the tests pin the one they were written with, before numpy loads OpenBLAS.
+if platform.machine().lower() in ("x86_64", "amd64"):
+    os.environ.setdefault("OPENBLAS_CORETYPE", "Haswell")
 
 import numpy as np
 import pytest
