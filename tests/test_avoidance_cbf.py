@@ -214,6 +214,44 @@ def test_the_exact_shortcut_gives_the_tension_space_answer():
     assert regimes == {False, True}
 
 
+def test_the_shortcut_never_keeps_an_answer_under_the_floor():
+    # floors a little above the floor-free answer's least tension (by 0.01–0.5 N) and at or
+    # under u's own: the shortcut's answer breaks them by less than 1 N, must not be kept, and
+    # the give-way's answer keeps the floor and is the tension-space one
+    model = ROBOT.model(1.0)
+    wide = model._replace(t_min=np.full(6, -1e6), t_max=np.full(6, 1e6))
+    closed = Distribution(METHOD_CLOSED_FORM, np.zeros(6))
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    tried = 0
+    for seed in range(40):
+        rng = np.random.default_rng(100 + seed)
+        X = np.array([*rng.uniform(-0.08, 0.08, 2), rng.uniform(0.3, 0.45), 0.0, 0.0, 0.0])
+        Xd = np.array([*rng.normal(scale=0.1, size=3), 0.0, 0.0, 0.0])
+        direction = rng.normal(size=3)
+        direction /= np.linalg.norm(direction)
+        E, b, w, _ = _rows(X, Xd, Obstacle.moving(X[:3] + 0.1 * direction, [0, 0, 0], 0.02))
+        u = np.zeros(6)
+        u[:3] = rng.uniform(2.0, 8.0) * direction
+        _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
+        T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, EXACT)
+        if not (ok and np.any(E @ u > b)):
+            continue
+        free = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, -1e6, W, E, b, w, len(b),
+                        S, bias)  # fmt: skip
+        floor = free[1].min() + rng.uniform(0.01, 0.5)
+        if floor > T_u.min():
+            continue  # u itself breaks this floor: the shortcut is not tried
+        tried += 1
+        fast = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, floor, W, E, b, w, len(b),
+                        S, bias)  # fmt: skip
+        slow = give_way(X, Xd, u, T_u, tau_u, res_u, wide, closed, floor, W, E, b, w, len(b),
+                        S, bias)  # fmt: skip
+        assert fast[4] and fast[1].min() >= floor - 1e-9
+        for a, c in zip(fast[:3], slow[:3], strict=True):
+            np.testing.assert_allclose(a, c, rtol=1e-9, atol=1e-9)
+    assert tried >= 10
+
+
 def _closing_run(seed, speeds=None):
     """Clearances of a run past one known obstacle near the straight way from start to goal
     (static, or crossing it at a speed drawn from ``speeds`` [m/s]), under the barrier filter

@@ -55,6 +55,7 @@ T_SIM = ("tests/test_simulation.py", "tests/test_dynamics.py")
 T_DIG = ("tests/test_digital.py",)
 T_DLCC = ("tests/test_dlcc.py",)
 T_CBF = ("tests/test_avoidance_cbf.py",)
+T_PEN = ("tests/test_penalty_rows.py",)
 
 MUTANTS = (
     # rotation
@@ -133,6 +134,13 @@ MUTANTS = (
     Mutant("core/avoidance_cbf.py", "    bounds[q] = avoid.barrier_rate * (vbar - sp) - avoid.barrier_accel_error",
            "    bounds[q] = avoid.barrier_rate * (vbar - sp) + avoid.barrier_accel_error",
            "speed row: robustness share added to the bound", T_CBF),
+    Mutant("core/penalty_rows.py", "        if ok and not recross(E, v, bound, n_bound, crossed):",
+           "        if ok:", "penalty passes: the warm start's set taken unchecked", T_PEN),
+    Mutant("core/penalty_rows.py", "        if fv <= fx + ARMIJO * slope:", "        if True:",
+           "penalty passes: every answer taken (no damping)", T_PEN),
+    Mutant("core/give_way.py", "        if T_u[i] + gw.d0[i] < floor:",
+           "        if T_u[i] + gw.d0[i] < floor - 1.0:",
+           "give-way shortcut: tensions up to 1 N under the floor kept", T_CBF),
     # integrator
     Mutant("core/step.py", "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + 2.0 * a3[k] + a4[k])",
            "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + a3[k] + 2.0 * a4[k])", "RK4: stage weights",

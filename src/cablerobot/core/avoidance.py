@@ -21,8 +21,9 @@ from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
 from .avoidance_threat import ramp
 from .control import add_regulator_input
-from .give_way import PENALTY_WEIGHT, breaks_rows
+from .give_way import PENALTY_WEIGHT
 from .linalg import min_of
+from .penalty_rows import breaks_rows
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 from .vec3 import norm, sub, vec
 

@@ -111,7 +111,7 @@ def barrier_row(limits, bounds, weights, q, n_hat, lever_rot, s, h, h_dot, curv,
     weights[q] = BARRIER_WEIGHT
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def barrier_rows_into(X, Xd, R, P, Pd, anchors, radius, geometry, avoid, limits, bounds,
                       weights, n0):  # fmt: skip
     """Append the barrier rows of every clearance within the safety sphere; returns ``n_bound``.

@@ -5,8 +5,12 @@ to pull less than a floor, and the barrier filter (:mod:`cablerobot.core.avoidan
 keeps its barrier rows. Where the wanted command breaks one of these, :func:`give_way_into`
 finds the command that replaces it: a small penalised QP in the tensions, solved with the
 buffers of a :class:`GiveWayWork` made once per run, so that a control step that gives way
-allocates nothing. :func:`give_way` and :func:`tension_feasible_command` are the same with
-fresh buffers, for callers outside the hot loop.
+allocates nothing. It has two parts: with six cables and the exact distribution, a shortcut
+(:func:`give_way_shortcut_into`) solves the problem in the command and keeps its answer where
+that keeps the floor; otherwise :func:`give_way_general_into` solves it in the tensions. The
+closed loop calls the two itself, the shortcut inlined. :func:`give_way` and
+:func:`tension_feasible_command` are the same with fresh buffers, for callers outside the hot
+loop.
 """
 
 from typing import NamedTuple
@@ -21,12 +25,12 @@ from .linalg import (
     BoxWork,
     box_lsq_into,
     box_work,
-    cholesky_solve_into,
     lu_solve_into,
     min_of,
     solve_into,
 )
 from .motors import drum_motion_into, motor_torques_into
+from .penalty_rows import penalty_passes_into, recross, row_broken
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
 from .tension_distribution import METHOD_EXACT
 
@@ -51,9 +55,11 @@ class GiveWayWork(NamedTuple):
     crossed: np.ndarray  #: (k,) bool, the rows a pass penalises
     lu: np.ndarray  #: (n, n) elimination scratch
     box: BoxWork  #: scratch of the bounded least squares
-    Hv: np.ndarray  #: (6, 6) the normal matrix of :func:`penalty_passes_into`
+    Hv: np.ndarray  #: (6, 6) the normal matrix of the shortcut's passes (penalty_rows)
     fv: np.ndarray  #: (6,) its right-hand side
     luv: np.ndarray  #: (6, 6) its elimination scratch
+    warm: np.ndarray  #: (k,) bool, the rows the shortcut's last answer penalised
+    iterate: np.ndarray  #: (6,) the point a damped pass of the shortcut has reached
 
 
 @njit(cache=True)
@@ -62,7 +68,8 @@ def give_way_work(n, k):
     return GiveWayWork(np.empty((6, n)), np.empty((n, n)), np.empty((k, n)), np.empty((n, n)),
                        np.empty(n), np.empty(n), np.empty(n), np.full(n, np.inf), np.empty(6),
                        np.zeros(k, np.bool_), np.empty((n, n)), box_work(n), np.empty((6, 6)),
-                       np.empty(6), np.empty((6, 6)))  # fmt: skip
+                       np.empty(6), np.empty((6, 6)), np.zeros(k, np.bool_),
+                       np.empty(6))  # fmt: skip
 
 
 @njit(cache=True)
@@ -125,38 +132,6 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
                     n_bound, S, bias)  # fmt: skip
 
 
-@njit(cache=True, inline="always")
-def row_broken(E, j, x, bound):
-    """True if ``x`` breaks row ``j``, ``E_j·x ≤ bound_j``, beyond round-off."""
-    e = 0.0
-    for k in range(6):
-        e += E[j, k] * x[k]
-    return e > bound[j] + 1e-9 * (1.0 + abs(bound[j]))
-
-
-@njit(cache=True, inline="always")
-def recross(E, x, bound, n_bound, crossed):
-    """Set ``crossed[j]`` to whether ``x`` breaks row ``j`` (``j < n_bound``); returns whether
-    that set changed (a pass of the give-way's penalty iteration has converged when not)."""
-    changed = False
-    for j in range(n_bound):
-        now = row_broken(E, j, x, bound)
-        if now != crossed[j]:
-            crossed[j] = now
-            changed = True
-    return changed
-
-
-@njit(cache=True, _nrt=False)
-def breaks_rows(u, E, bound, weights, n_bound, min_weight):
-    """True if ``u`` breaks a row ``E_j·u ≤ bound_j`` (``j < n_bound``) of weight ≥
-    ``min_weight``, beyond round-off."""
-    for j in range(n_bound):
-        if weights[j] >= min_weight and row_broken(E, j, u, bound):
-            return True
-    return False
-
-
 @njit(cache=True)
 def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, weights, n_bound,
              S, bias):  # fmt: skip
@@ -179,43 +154,7 @@ def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, w
     return gw.v.copy(), T, tau, changed, ok, residual
 
 
-@njit(cache=True, _nrt=False)
-def penalty_passes_into(u, W, E, bound, weights, n_bound, gw):
-    """The penalised problem of :func:`tension_feasible_command` without the tension floor,
-    solved in the command: ``gw.v`` minimises ``(v − u)ᵀ W (v − u) + Σ_j w_j max(0, E_j·v −
-    bound_j)²``; returns ``ok`` (False where the normal matrix is singular).
-
-    The same passes as :func:`give_way_into`'s (each penalises exactly the rows the previous
-    one crossed, starting from the rows ``u`` breaks, until that set repeats), on the 6 × 6
-    normal matrix ``W + Σ w_j E_jᵀ E_j`` instead of one in the tensions: where the floor
-    turns out not to bind, this is the whole answer, with no tension map to build.
-    """
-    H, f, v, crossed = gw.Hv, gw.fv, gw.v, gw.crossed
-    for j in range(n_bound):
-        crossed[j] = row_broken(E, j, u, bound)
-    for _ in range(2 * n_bound + 1):
-        for a in range(6):
-            s = 0.0
-            for b in range(6):
-                H[a, b] = W[a, b]
-                s += W[a, b] * u[b]
-            f[a] = s
-        for j in range(n_bound):
-            if crossed[j]:
-                w = weights[j]
-                for a in range(6):
-                    wa = w * E[j, a]
-                    f[a] += wa * bound[j]
-                    for b in range(6):
-                        H[a, b] += wa * E[j, b]
-        if not cholesky_solve_into(H, f, v, gw.luv):
-            return False
-        if not recross(E, v, bound, n_bound, crossed):
-            break
-    return True
-
-
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def exact_tension_change_into(u, v, model_hat, P, gw, cw):
     """``gw.d0 = S_J⁻ᵀ D̂ (u − v)``: how the paper's exact distribution (six cables) changes the
     tensions when the command ``u`` becomes ``v`` (Eq. (6) is affine in the command), solved
@@ -230,7 +169,7 @@ def exact_tension_change_into(u, v, model_hat, P, gw, cw):
     lu_solve_into(cw.lu, cw.piv, rhs, gw.d0)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always")
 def exact_command_into(T_u, dT, v, model_hat, S, bias, Xd, cw, T, tau):
     """``T = T_u + dT`` and the torques of Eq. (2) for the command ``v`` (the exact
     distribution: the tensions :func:`cablerobot.core.control.feedback_linearization_into`
@@ -286,6 +225,41 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
     residual : float
         Wrench error of the returned command's tensions.
     """
+    if give_way_shortcut_into(u, T_u, model_hat, dist, floor, W, E, bound, weights, n_bound, Xd,
+                              S, P, bias, gw, cw, T, tau):  # fmt: skip
+        return True, True, 0.0
+    return give_way_general_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights,
+                                 n_bound, Xd, S, P, Pd, bias, gw, cw, T, tau)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def give_way_shortcut_into(u, T_u, model_hat, dist, floor, W, E, bound, weights, n_bound, Xd, S,
+                           P, bias, gw, cw, T, tau):  # fmt: skip
+    """The first part of :func:`give_way_into`, for six cables and the exact distribution
+    where ``u`` keeps the floor (most calls of the barrier filter: ``u`` breaks a barrier row):
+    the answer without the floor (:func:`cablerobot.core.penalty_rows.penalty_passes_into`),
+    where its tensions keep the floor too. Returns True where it found the answer (written
+    into ``gw.v``, ``T``, ``tau``); otherwise ``T``, ``tau`` are as they were and
+    :func:`give_way_general_into` must solve. Inlined where the loop calls it, with no
+    structure passed.
+    """
+    if not (dist.method == METHOD_EXACT and T_u.shape[0] == 6 and min_of(T_u) >= floor):
+        return False
+    if not penalty_passes_into(u, W, E, bound, weights, n_bound, gw):
+        return False
+    exact_tension_change_into(u, gw.v, model_hat, P, gw, cw)
+    for i in range(6):
+        if T_u[i] + gw.d0[i] < floor:
+            return False
+    exact_command_into(T_u, gw.d0, gw.v, model_hat, S, bias, Xd, cw, T, tau)
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def give_way_general_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n_bound,
+                          Xd, S, P, Pd, bias, gw, cw, T, tau):  # fmt: skip
+    """The part of :func:`give_way_into` after its shortcut: the penalised QP in the
+    tensions, with the floor as a bound; arguments and returns as there."""
     n = T_u.shape[0]
     N, H0, G, H, f, d0, lb, v, crossed = (
         gw.N,
@@ -298,18 +272,6 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
         gw.v,
         gw.crossed,
     )
-    if dist.method == METHOD_EXACT and n == 6 and min_of(T_u) >= floor:
-        # most calls of the barrier filter: u keeps the floor and breaks a barrier row. If the
-        # answer without the floor keeps it too, it is the answer, found without the tension
-        # map below
-        if penalty_passes_into(u, W, E, bound, weights, n_bound, gw):
-            exact_tension_change_into(u, v, model_hat, P, gw, cw)
-            keeps = True
-            for i in range(n):
-                keeps = keeps and T_u[i] + gw.d0[i] >= floor
-            if keeps:
-                exact_command_into(T_u, gw.d0, v, model_hat, S, bias, Xd, cw, T, tau)
-                return True, True, 0.0
     for k in range(6):
         v[k] = u[k]
     # N = −D̂⁻¹ S_Jᵀ column by column, with D̂ = blockdiag(m I, Pᵀ I P) (Eq. (1))

@@ -33,7 +33,7 @@ from .avoidance import (
 )
 from .control import ControlWork, control_work, feedback_linearization_into
 from .dynamics import DynamicsWork, dynamics_work
-from .give_way import GiveWayWork, give_way_into, give_way_work
+from .give_way import GiveWayWork, give_way_general_into, give_way_shortcut_into, give_way_work
 from .kinematics import CableState, cable_state_buffers, cable_state_into
 from .linalg import min_of
 from .logs import extremes_buffers, log_buffers, note_sample, record_row, reset_extremes
@@ -260,11 +260,19 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
             if okc and must_give_way(avoid, near, Tc, work, n_bound):
                 # near an obstacle the guarded law never asks a cable to push (below the floor);
                 # the barrier filter also keeps every barrier row
-                _, okc, residual = give_way_into(
-                    work.u, Tc, residual, model_hat, dist, avoid.tension_floor, work.metric,
-                    work.limits, work.bounds, work.weights, n_bound, Xd, cs.S, cs.P, cs.Pd,
-                    cs.bias, gw, cw, Tc, tau,
-                )  # fmt: skip
+                # give_way_into in its two parts: the shortcut inlined here (the barrier
+                # filter's usual case; a call would pass every array of four structures)
+                if give_way_shortcut_into(work.u, Tc, model_hat, dist, avoid.tension_floor,
+                                          work.metric, work.limits, work.bounds, work.weights,
+                                          n_bound, Xd, cs.S, cs.P, cs.bias, gw, cw, Tc,
+                                          tau):  # fmt: skip
+                    residual = 0.0
+                else:
+                    _, okc, residual = give_way_general_into(
+                        work.u, Tc, residual, model_hat, dist, avoid.tension_floor, work.metric,
+                        work.limits, work.bounds, work.weights, n_bound, Xd, cs.S, cs.P, cs.Pd,
+                        cs.bias, gw, cw, Tc, tau,
+                    )  # fmt: skip
                 sent = gw.v
             else:
                 sent = work.u

@@ -159,11 +159,21 @@ def lu_solve_into(M, piv, b, x):
 
 @njit(cache=True, _nrt=False)
 def cholesky_solve_into(H, b, x, L):
-    """Solve ``H x = b`` for a symmetric positive-definite ``H`` by its Cholesky factor (written
-    into ``L``'s lower triangle); returns ``ok``, False where a pivot is not positive beyond
-    ``1e-12`` of ``H``'s largest diagonal entry (``H`` not positive definite to working
-    precision). About half the work of :func:`solve_into`, with no pivot search."""
-    m = H.shape[0]
+    """Solve ``H x = b`` for a symmetric positive-definite ``H`` by its Cholesky factor;
+    returns ``ok``, False where a pivot is not positive beyond ``1e-12`` of ``H``'s largest
+    diagonal entry (``H`` not positive definite to working precision). About half the work
+    of :func:`solve_into`, with no pivot search.
+
+    The factor is written into ``L``'s lower triangle.
+    """
+    return cholesky_solve_sized_into(H, b, x, L, H.shape[0])
+
+
+@njit(cache=True, inline="always")
+def cholesky_solve_sized_into(H, b, x, L, m):
+    """:func:`cholesky_solve_into` of the leading ``m × m`` block. Inlined where ``m`` is a
+    constant, its loops have fixed trip counts that the compiler unrolls (the same operations
+    in the same order: the same bits)."""
     big = 0.0
     for i in range(m):
         big = max(big, H[i, i])
