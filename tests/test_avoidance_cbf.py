@@ -2,6 +2,7 @@
 
 import dataclasses
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -176,6 +177,43 @@ def test_the_filters_qp_against_scipy(seed):
         np.testing.assert_allclose(v, hard, atol=1e-2)
 
 
+class _Push(NamedTuple):
+    """A command ``u`` driving the end-effector at an obstacle 10 cm away (a random pose and
+    rate of ICaSbot's workspace), with the obstacle's barrier rows and ``u``'s linearization."""
+
+    X: np.ndarray
+    Xd: np.ndarray
+    E: np.ndarray
+    b: np.ndarray
+    w: np.ndarray
+    u: np.ndarray
+    S: np.ndarray
+    bias: np.ndarray
+    T_u: np.ndarray
+    tau_u: np.ndarray
+    ok: bool
+    res_u: float
+
+
+def _push(rng, model):
+    X = np.array([*rng.uniform(-0.08, 0.08, 2), rng.uniform(0.3, 0.45), 0.0, 0.0, 0.0])
+    Xd = np.array([*rng.normal(scale=0.1, size=3), 0.0, 0.0, 0.0])
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    E, b, w, _ = _rows(X, Xd, Obstacle.moving(X[:3] + 0.1 * direction, [0, 0, 0], 0.02))
+    u = np.zeros(6)
+    u[:3] = rng.uniform(2.0, 8.0) * direction
+    _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
+    T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, EXACT)
+    return _Push(X, Xd, E, b, w, u, S, bias, T_u, tau_u, ok, res_u)
+
+
+def _give_way(c, model, dist, floor, W):
+    """:func:`give_way` of the push ``c`` under ``model`` and ``dist``."""
+    return give_way(c.X, c.Xd, c.u, c.T_u, c.tau_u, c.res_u, model, dist, floor, W, c.E, c.b,
+                    c.w, len(c.b), c.S, c.bias)  # fmt: skip
+
+
 def test_the_exact_shortcut_gives_the_tension_space_answer():
     # with the exact distribution (six cables) the give-way solves the penalised problem in the
     # command and reads the tensions off u's factors of S_Jᵀ, falling back to the tension-space
@@ -189,27 +227,17 @@ def test_the_exact_shortcut_gives_the_tension_space_answer():
     regimes = set()
     for seed in range(24):
         rng = np.random.default_rng(seed)
-        X = np.array([*rng.uniform(-0.08, 0.08, 2), rng.uniform(0.3, 0.45), 0.0, 0.0, 0.0])
-        Xd = np.array([*rng.normal(scale=0.1, size=3), 0.0, 0.0, 0.0])
-        direction = rng.normal(size=3)
-        direction /= np.linalg.norm(direction)
-        E, b, w, _ = _rows(X, Xd, Obstacle.moving(X[:3] + 0.1 * direction, [0, 0, 0], 0.02))
-        u = np.zeros(6)
-        u[:3] = rng.uniform(2.0, 8.0) * direction
-        _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
-        T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, EXACT)
-        if not (ok and T_u.min() > 0.0 and np.any(E @ u > b)):
+        c = _push(rng, model)
+        if not (c.ok and c.T_u.min() > 0.0 and np.any(c.E @ c.u > c.b)):
             continue
         # u keeps the floor (the shortcut is tried); a floor just under u's tensions often
         # binds once u gives way
-        floor = T_u.min() * rng.uniform(0.3, 1.0) ** 2
-        fast = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, floor, W, E, b, w, len(b),
-                        S, bias)  # fmt: skip
-        slow = give_way(X, Xd, u, T_u, tau_u, res_u, wide, closed, floor, W, E, b, w, len(b),
-                        S, bias)  # fmt: skip
+        floor = c.T_u.min() * rng.uniform(0.3, 1.0) ** 2
+        fast = _give_way(c, model, EXACT, floor, W)
+        slow = _give_way(c, wide, closed, floor, W)
         assert fast[3] and fast[4] and slow[3] and slow[4]
-        for a, c in zip(fast[:3], slow[:3], strict=True):
-            np.testing.assert_allclose(a, c, rtol=1e-9, atol=1e-9)
+        for a, b in zip(fast[:3], slow[:3], strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
         regimes.add(bool(fast[1].min() <= floor + 1e-9))
     assert regimes == {False, True}
 
@@ -225,30 +253,18 @@ def test_the_shortcut_never_keeps_an_answer_under_the_floor():
     tried = 0
     for seed in range(40):
         rng = np.random.default_rng(100 + seed)
-        X = np.array([*rng.uniform(-0.08, 0.08, 2), rng.uniform(0.3, 0.45), 0.0, 0.0, 0.0])
-        Xd = np.array([*rng.normal(scale=0.1, size=3), 0.0, 0.0, 0.0])
-        direction = rng.normal(size=3)
-        direction /= np.linalg.norm(direction)
-        E, b, w, _ = _rows(X, Xd, Obstacle.moving(X[:3] + 0.1 * direction, [0, 0, 0], 0.02))
-        u = np.zeros(6)
-        u[:3] = rng.uniform(2.0, 8.0) * direction
-        _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
-        T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, EXACT)
-        if not (ok and np.any(E @ u > b)):
+        c = _push(rng, model)
+        if not (c.ok and np.any(c.E @ c.u > c.b)):
             continue
-        free = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, -1e6, W, E, b, w, len(b),
-                        S, bias)  # fmt: skip
-        floor = free[1].min() + rng.uniform(0.01, 0.5)
-        if floor > T_u.min():
+        floor = _give_way(c, model, EXACT, -1e6, W)[1].min() + rng.uniform(0.01, 0.5)
+        if floor > c.T_u.min():
             continue  # u itself breaks this floor: the shortcut is not tried
         tried += 1
-        fast = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, floor, W, E, b, w, len(b),
-                        S, bias)  # fmt: skip
-        slow = give_way(X, Xd, u, T_u, tau_u, res_u, wide, closed, floor, W, E, b, w, len(b),
-                        S, bias)  # fmt: skip
+        fast = _give_way(c, model, EXACT, floor, W)
+        slow = _give_way(c, wide, closed, floor, W)
         assert fast[4] and fast[1].min() >= floor - 1e-9
-        for a, c in zip(fast[:3], slow[:3], strict=True):
-            np.testing.assert_allclose(a, c, rtol=1e-9, atol=1e-9)
+        for a, b in zip(fast[:3], slow[:3], strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
     assert tried >= 10
 
 

@@ -189,8 +189,10 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
 
     Row ``j``'s penalty weighs ``weights[j]`` against the command's 1 (the barrier rows of
     :mod:`cablerobot.core.avoidance_cbf` much more than the guarded law's approach bounds).
-    The loops compute ``T_u`` into their buffers and call this only where it is needed: where
-    ``T_u`` crosses the floor, or (barrier filter) ``u`` breaks a barrier row.
+    Callers compute ``T_u`` into their buffers and call this only where it is needed: where
+    ``T_u`` crosses the floor, or (barrier filter) ``u`` breaks a barrier row. The closed loop
+    calls its two parts itself: :func:`give_way_shortcut_into` inlined, then, where that finds
+    no answer, :func:`give_way_general_into`.
 
     Parameters
     ----------
