@@ -6,8 +6,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 
-from cablerobot.core.give_way import give_way_work
+import cablerobot as cr
+from cablerobot.core.control import feedback_linearization
+from cablerobot.core.give_way import give_way, give_way_work
+from cablerobot.core.kinematics import cable_state
 from cablerobot.core.penalty_rows import penalty_passes_into, row_broken
+from cablerobot.core.tension_distribution import METHOD_CLOSED_FORM, Distribution
 
 
 def _problem(seed, k=12):
@@ -123,12 +127,6 @@ def test_the_tension_space_passes_do_not_cycle_either():
     # the same problem through the give-way's general part (the closed-form distribution with
     # limits far away takes it; a floor far below every tension leaves the rows alone): a
     # known defect, kept as a test that will pass once those passes are damped too
-    import cablerobot as cr
-    from cablerobot.core.control import feedback_linearization
-    from cablerobot.core.give_way import give_way
-    from cablerobot.core.kinematics import cable_state
-    from cablerobot.core.tension_distribution import METHOD_CLOSED_FORM, Distribution
-
     u, W, E, bound, weights = _problem(164)
     model = cr.load_robot("icasbot").model(1.0)
     wide = model._replace(t_min=np.full(6, -1e6), t_max=np.full(6, 1e6))
