@@ -48,7 +48,7 @@ def test_every_function_the_loop_calls_states_its_counting():
     functions = _compiled_functions()
     reached = _reached_from("closed_loop_steps", functions)
     # the walk does reach the loop's per-sample calls and the give-way below them
-    wanted = {"give_way_general_into", "penalty_passes_into", "barrier_rows_into",
+    wanted = {"give_way_general_into", "damped_passes_into", "barrier_rows_into",
               "guard_threat", "distribute_into"}  # fmt: skip
     assert wanted <= set(reached)
     unstated = [f"{module}: {name}" for name, (module, decorators, _) in reached.items()

@@ -8,16 +8,7 @@ from hypothesis import strategies as st
 import cablerobot as cr
 from cablerobot.core.control import feedback_linearization
 from cablerobot.core.give_way import tension_feasible_command
-from cablerobot.core.linalg import (
-    box_lsq,
-    box_lsq_into,
-    box_work,
-    cholesky_solve_into,
-    lower_bounded_lsq,
-    lu_factor_into,
-    lu_solve_into,
-    solve_into,
-)
+from cablerobot.core.linalg import cholesky_solve_into, lu_factor_into, lu_solve_into, solve_into
 from cablerobot.core.tension_distribution import METHOD_EXACT, Distribution
 
 vec = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array)
@@ -38,40 +29,6 @@ def _qp_reference(X, Xd, u, model, floor, W, E, b, weight=0.0):
                    options={"ftol": 1e-10, "maxiter": 500})  # fmt: skip
     assert res.success
     return res.x
-
-
-@given(st.integers(0, 10_000))
-def test_lower_bounded_lsq_matches_scipy(seed):
-    from scipy.optimize import lsq_linear
-
-    rng = np.random.default_rng(seed)
-    A = rng.normal(size=(6, 6)) + 3 * np.eye(6)
-    x0 = rng.normal(size=6)
-    lb = rng.normal(size=6) * 0.5
-    x, ok = lower_bounded_lsq(A.T @ A, x0, lb)
-    ref = lsq_linear(A, A @ x0, bounds=(lb, np.inf), tol=1e-12).x
-    assert ok and np.all(x >= lb)
-    np.testing.assert_allclose(x, ref, atol=1e-7)
-
-
-def test_box_lsq_into_reuses_its_buffers_without_carrying_state():
-    # one BoxWork serves problem after problem (the give-way's passes): each answer must be
-    # the fresh solver's, bit for bit, whatever the previous problem left in the buffers
-    rng = np.random.default_rng(3)
-    bw = box_work(6)
-    fixed_seen = 0
-    for _ in range(40):
-        A = rng.normal(size=(6, 6)) + 2 * np.eye(6)
-        H = A.T @ A
-        x0 = rng.normal(size=6)
-        lb = rng.normal(size=6) * 0.5
-        ub = lb + rng.uniform(0.1, 2.0, size=6)
-        ok = box_lsq_into(H, x0, lb, ub, bw)
-        x, ok_fresh = box_lsq(H, x0, lb, ub)
-        assert ok == ok_fresh
-        np.testing.assert_array_equal(bw.x, x)
-        fixed_seen += int(np.sum(bw.fixed))
-    assert fixed_seen > 0  # the draws did bind bounds, so the reset of the set was exercised
 
 
 @given(st.integers(0, 10_000), st.sampled_from([3, 6]))

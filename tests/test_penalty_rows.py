@@ -1,4 +1,5 @@
-"""The penalised command of core.penalty_rows: its answer, cold and warm-started."""
+"""The damped penalty passes of core.penalty_rows: in the command, cold and warm-started, and
+in the tensions (the give-way's general part, bounded by the floor)."""
 
 import numpy as np
 import pytest
@@ -8,10 +9,10 @@ from scipy.optimize import minimize
 
 import cablerobot as cr
 from cablerobot.core.control import feedback_linearization
-from cablerobot.core.give_way import give_way, give_way_work
+from cablerobot.core.give_way import give_way
 from cablerobot.core.kinematics import cable_state
-from cablerobot.core.penalty_rows import penalty_passes_into, row_broken
-from cablerobot.core.tension_distribution import METHOD_CLOSED_FORM, Distribution
+from cablerobot.core.penalty_rows import damped_passes_into, penalty_work, row_broken
+from cablerobot.core.tension_distribution import METHOD_CLOSED_FORM, METHOD_EXACT, Distribution
 
 
 def _problem(seed, k=12):
@@ -31,14 +32,24 @@ def _cost(v, u, W, E, bound, weights):
     return e @ W @ e + np.sum(weights * np.maximum(0.0, E @ v - bound) ** 2)
 
 
+def _passes(u, W, E, bound, weights, n_rows, pw):
+    """The give-way's shortcut problem: the command, unbounded, warm-started from ``pw``."""
+    box = np.empty(6)  # not read: unbounded
+    return damped_passes_into(W, u, E, bound, weights, n_rows, box, box, False, True, 6, pw)
+
+
+def _cost_gradient(v, u, W, E, bound, weights):
+    return 2.0 * (W @ (v - u)) + 2.0 * E.T @ (weights * np.maximum(0.0, E @ v - bound))
+
+
 def _solve(u, W, E, bound, weights, warm=None):
-    """``penalty_passes_into`` with ``warm`` as the last call's set; returns v and the set."""
+    """:func:`_passes` with ``warm`` as the last call's set; returns v and the set."""
     k = len(bound)
-    gw = give_way_work(6, k)
+    pw = penalty_work(6, k)
     if warm is not None:
-        gw.warm[:] = warm
-    assert penalty_passes_into(u, W, E, bound, weights, k, gw)
-    return gw.v.copy(), gw.warm.copy()
+        pw.warm[:] = warm
+    assert _passes(u, W, E, bound, weights, k, pw)
+    return pw.y.copy(), pw.warm.copy()
 
 
 @given(st.integers(0, 10_000), st.integers(0, 2**12 - 1))
@@ -66,15 +77,15 @@ def test_the_last_answer_carries_over_to_a_nearby_command():
     # answer is again the cold start's of that command
     u, W, E, bound, weights = _problem(7)
     k = len(bound)
-    gw = give_way_work(6, k)
-    assert penalty_passes_into(u, W, E, bound, weights, k, gw)
-    first = gw.warm.copy()
+    pw = penalty_work(6, k)
+    assert _passes(u, W, E, bound, weights, k, pw)
+    first = pw.warm.copy()
     assert first.any()
     u2 = u + 1e-3
-    assert penalty_passes_into(u2, W, E, bound, weights, k, gw)
+    assert _passes(u2, W, E, bound, weights, k, pw)
     v_cold, set_cold = _solve(u2, W, E, bound, weights)
-    np.testing.assert_allclose(gw.v, v_cold, rtol=1e-12, atol=1e-12)
-    np.testing.assert_array_equal(gw.warm, set_cold)
+    np.testing.assert_allclose(pw.y, v_cold, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(pw.warm, set_cold)
 
 
 def test_fewer_rows_than_the_last_call_forget_the_others():
@@ -82,12 +93,12 @@ def test_fewer_rows_than_the_last_call_forget_the_others():
     # cleared from the set kept
     u, W, E, bound, weights = _problem(3)
     k = len(bound)
-    gw = give_way_work(6, k)
-    gw.warm[:] = True
-    assert penalty_passes_into(u, W, E, bound, weights, 4, gw)
+    pw = penalty_work(6, k)
+    pw.warm[:] = True
+    assert _passes(u, W, E, bound, weights, 4, pw)
     v_cold, _ = _solve(u, W, E[:4], bound[:4], weights[:4])
-    np.testing.assert_allclose(gw.v, v_cold, rtol=1e-9, atol=1e-9)
-    assert not gw.warm[4:].any()
+    np.testing.assert_allclose(pw.y, v_cold, rtol=1e-9, atol=1e-9)
+    assert not pw.warm[4:].any()
 
 
 def _undamped_sets(u, W, E, bound, weights):
@@ -120,23 +131,64 @@ def test_the_passes_do_not_cycle_where_undamped_ones_do():
     assert c <= c_ref + 1e-9 * c_ref
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="give_way_general_into's passes in the tensions are still undamped: "
-                   "in 7 of 300 such random problems they cycle")  # fmt: skip
-def test_the_tension_space_passes_do_not_cycle_either():
-    # the same problem through the give-way's general part (the closed-form distribution with
-    # limits far away takes it; a floor far below every tension leaves the rows alone): a
-    # known defect, kept as a test that will pass once those passes are damped too
-    u, W, E, bound, weights = _problem(164)
+def _tension_space_answer(seed, floor_quantile=None):
+    """Problem ``seed`` through the give-way's general part, which solves it in the tensions.
+
+    Without ``floor_quantile``: the closed-form distribution with limits far away (the
+    shortcut is for the exact one) and a floor far below every tension, which leaves the rows
+    alone. With it: the exact distribution and a floor at that quantile of ``u``'s tensions,
+    which binds. Returns the command, the problem and the affine map ``T(v) = T0 + M v`` of
+    the distribution used (built from its own evaluations at ``0`` and the unit commands).
+    """
+    u, W, E, bound, weights = _problem(seed)
     model = cr.load_robot("icasbot").model(1.0)
     wide = model._replace(t_min=np.full(6, -1e6), t_max=np.full(6, 1e6))
-    closed = Distribution(METHOD_CLOSED_FORM, np.zeros(6))
+    if floor_quantile is None:
+        dist, floor = Distribution(METHOD_CLOSED_FORM, np.zeros(6)), -1e5
+    else:
+        dist = Distribution(METHOD_EXACT, np.zeros(6))
     X, Xd = np.array([0.0, 0.0, 0.35, 0, 0, 0]), np.zeros(6)
     _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
-    T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, wide, closed)
+
+    def tensions(v):
+        T, _, ok, _ = feedback_linearization(X, Xd, v, wide, dist)
+        assert ok
+        return T
+
+    T0 = tensions(np.zeros(6))
+    M = np.column_stack([tensions(e) - T0 for e in np.eye(6)])
+    T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, wide, dist)
     assert ok
-    v = give_way(X, Xd, u, T_u, tau_u, res_u, wide, closed, -1e5, W, E, bound, weights,
+    if floor_quantile is not None:
+        floor = float(np.quantile(T_u, floor_quantile))
+    v = give_way(X, Xd, u, T_u, tau_u, res_u, wide, dist, floor, W, E, bound, weights,
                  len(bound), S, bias)[0]  # fmt: skip
-    v_min, _ = _solve(u, W, E, bound, weights)
-    c, c_min = _cost(v, u, W, E, bound, weights), _cost(v_min, u, W, E, bound, weights)
+    return v, (u, W, E, bound, weights), T0, M, floor
+
+
+@pytest.mark.parametrize("seed", [164, 279])
+def test_the_tension_space_passes_do_not_cycle_either(seed):
+    # the two random problems whose passes in the tensions, undamped, cycled and ended at
+    # 564 and 3200 times the minimum cost
+    v, problem, *_ = _tension_space_answer(seed)
+    v_min, _ = _solve(*problem)
+    c, c_min = _cost(v, *problem), _cost(v_min, *problem)
     assert c <= c_min * (1 + 1e-6)
+
+
+@given(st.integers(0, 10_000), st.sampled_from([0.3, 0.5, 0.8]))
+@settings(max_examples=40, deadline=None)
+def test_the_tension_space_passes_reach_the_minimum_with_the_floor_binding(seed, quantile):
+    # oracle: scipy's L-BFGS-B on the same cost over the tensions, bounded by the floor,
+    # through the distribution's own affine map v(T) = M⁻¹ (T − T0); the give-way keeps the
+    # floor and costs no more
+    v, problem, T0, M, floor = _tension_space_answer(seed, quantile)
+    assert np.all(T0 + M @ v >= floor - 1e-9 * (1.0 + abs(floor)))
+    Minv = np.linalg.inv(M)
+    start = np.maximum(T0 + M @ problem[0], floor)
+    ref = minimize(lambda T: _cost(Minv @ (T - T0), *problem), start,
+                   jac=lambda T: Minv.T @ _cost_gradient(Minv @ (T - T0), *problem),
+                   method="L-BFGS-B", bounds=[(floor, None)] * 6,
+                   options={"ftol": 1e-15, "gtol": 1e-11, "maxiter": 10_000})  # fmt: skip
+    c, c_ref = _cost(v, *problem), _cost(Minv @ (ref.x - T0), *problem)
+    assert c <= c_ref * (1 + 1e-7) + 1e-9

@@ -8,7 +8,6 @@ from scipy.optimize import linprog, minimize
 
 import cablerobot as cr
 from cablerobot.core import tension_distribution as td
-from cablerobot.core.linalg import box_lsq
 
 REDUNDANT = ("cogiro", "ipanema1")
 
@@ -133,22 +132,6 @@ def test_closed_form_without_active_limits_is_the_least_norm_correction():
     T, ok = td.closed_form_tensions(A, b, np.zeros(8), np.full(8, 100.0), ref)
     assert ok
     np.testing.assert_allclose(T, ref + np.linalg.pinv(A) @ (b - A @ ref), atol=1e-10)
-
-
-def test_box_lsq_matches_scipy():
-    from scipy.optimize import lsq_linear
-
-    rng = np.random.default_rng(2)
-    for _ in range(50):
-        M = rng.normal(size=(7, 5))
-        y = rng.normal(size=7) * 3
-        lb, ub = -np.abs(rng.normal(size=5)), np.abs(rng.normal(size=5))
-        H = M.T @ M
-        x0 = np.linalg.solve(H, M.T @ y)
-        x, ok = box_lsq(H, x0, lb, ub)
-        ref = lsq_linear(M, y, bounds=(lb, ub), tol=1e-12)
-        assert ok
-        np.testing.assert_allclose(x, ref.x, atol=1e-7)
 
 
 def test_closed_form_is_continuous_along_a_run():

@@ -56,6 +56,7 @@ T_DIG = ("tests/test_digital.py",)
 T_DLCC = ("tests/test_dlcc.py",)
 T_CBF = ("tests/test_avoidance_cbf.py",)
 T_PEN = ("tests/test_penalty_rows.py",)
+T_BOX = ("tests/test_bounded_lsq.py",)
 
 MUTANTS = (
     # rotation
@@ -105,9 +106,12 @@ MUTANTS = (
     # linear algebra and tension distribution
     Mutant("core/linalg.py", "        if abs(M[i, k]) > big:", "        if abs(M[i, k]) > big and False:",
            "solve and LU factors: no pivoting", T_TD + T_CTL),
-    Mutant("core/linalg.py", "return box_lsq(H, x0, lb, np.full(x0.shape[0], np.inf))",
+    Mutant("core/bounded_lsq.py", "return box_lsq(H, x0, lb, np.full(x0.shape[0], np.inf))",
            "return box_lsq(H, x0, lb - 1.0, np.full(x0.shape[0], np.inf))",
-           "lower-bounded least squares: bound off by 1", T_TD + T_CTL),
+           "lower-bounded least squares: bound off by 1", T_BOX + T_TD + T_CTL),
+    Mutant("core/bounded_lsq.py", "                else:\n                    at_min = True\n",
+           "                else:\n                    at_min = False\n",
+           "bounded least squares: a full step's round-off taken as a step", T_BOX + T_PEN),
     Mutant("core/tension_distribution.py", "        return x[j] - lb[j]", "        return lb[j] - x[j]",
            "QP: sign of a lower-bound slack", T_TD),
     Mutant("core/tension_distribution.py", "        T[worst] = lb[worst] if T[worst] < lb[worst] else ub[worst]",
@@ -134,9 +138,9 @@ MUTANTS = (
     Mutant("core/avoidance_cbf.py", "    bounds[q] = avoid.barrier_rate * (vbar - sp) - avoid.barrier_accel_error",
            "    bounds[q] = avoid.barrier_rate * (vbar - sp) + avoid.barrier_accel_error",
            "speed row: robustness share added to the bound", T_CBF),
-    Mutant("core/penalty_rows.py", "        if ok and not recross(E, v, bound, n_bound, crossed):",
-           "        if ok:", "penalty passes: the warm start's set taken unchecked", T_PEN),
-    Mutant("core/penalty_rows.py", "        if fv <= fx + ARMIJO * slope:", "        if True:",
+    Mutant("core/penalty_rows.py", "            if ok and not recross(G, y, s, n_rows, crossed):",
+           "            if ok:", "penalty passes: the warm start's set taken unchecked", T_PEN),
+    Mutant("core/penalty_rows.py", "        if fy <= fx + ARMIJO * slope:", "        if True:",
            "penalty passes: every answer taken (no damping)", T_PEN),
     Mutant("core/give_way.py", "        if T_u[i] + gw.d0[i] < floor:",
            "        if T_u[i] + gw.d0[i] < floor - 1.0:",

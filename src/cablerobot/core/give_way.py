@@ -21,16 +21,9 @@ from numba import njit
 from .control import control_work, feedback_linearization_given, feedback_linearization_into
 from .dynamics import rotational_inertia_into
 from .kinematics import cable_state
-from .linalg import (
-    BoxWork,
-    box_lsq_into,
-    box_work,
-    lu_solve_into,
-    min_of,
-    solve_into,
-)
+from .linalg import lu_solve_into, min_of, solve_into
 from .motors import drum_motion_into, motor_torques_into
-from .penalty_rows import penalty_passes_into, recross, row_broken
+from .penalty_rows import PenaltyWork, damped_passes_into, penalty_work
 from .rotation import euler_rate_matrix, euler_rate_matrix_dot
 from .tension_distribution import METHOD_EXACT
 
@@ -46,30 +39,22 @@ class GiveWayWork(NamedTuple):
     N: np.ndarray  #: (6, n) −D̂⁻¹ S_Jᵀ: how the tensions move the command, v = u + N (T − T_u)
     H0: np.ndarray  #: (n, n) Nᵀ W N, the command's metric in the tensions
     G: np.ndarray  #: (k, n) row j: E_j N, how the tensions move E_j·v
-    H: np.ndarray  #: (n, n) H0 plus the penalties of a pass
-    f: np.ndarray  #: (n,) their linear term
-    d0: np.ndarray  #: (n,) a pass's unconstrained minimiser in d = T − T_u [N]
-    lb: np.ndarray  #: (n,) floor − T_u, the lower bound on d [N]
+    s: np.ndarray  #: (k,) bound_j − E_j·u, row j's bound in the tensions
+    zero: np.ndarray  #: (n,) zeros: the tensions' change wanted, none
+    d0: np.ndarray  #: (n,) the exact distribution's change of the tensions [N]
+    lb: np.ndarray  #: (n,) floor − T_u, the lower bound on d = T − T_u [N]
     ub: np.ndarray  #: (n,) +inf (no upper bound)
     v: np.ndarray  #: (6,) the command found [m/s², rad/s²]
-    crossed: np.ndarray  #: (k,) bool, the rows a pass penalises
-    lu: np.ndarray  #: (n, n) elimination scratch
-    box: BoxWork  #: scratch of the bounded least squares
-    Hv: np.ndarray  #: (6, 6) the normal matrix of the shortcut's passes (penalty_rows)
-    fv: np.ndarray  #: (6,) its right-hand side
-    luv: np.ndarray  #: (6, 6) its elimination scratch
-    warm: np.ndarray  #: (k,) bool, the rows the shortcut's last answer penalised
-    iterate: np.ndarray  #: (6,) the point a damped pass of the shortcut has reached
+    command: PenaltyWork  #: the shortcut's problem, in the command (6 unknowns)
+    tension: PenaltyWork  #: the general problem, in d = T − T_u (n unknowns)
 
 
 @njit(cache=True)
 def give_way_work(n, k):
     """A :class:`GiveWayWork` for ``n`` cables and up to ``k`` rows."""
-    return GiveWayWork(np.empty((6, n)), np.empty((n, n)), np.empty((k, n)), np.empty((n, n)),
-                       np.empty(n), np.empty(n), np.empty(n), np.full(n, np.inf), np.empty(6),
-                       np.zeros(k, np.bool_), np.empty((n, n)), box_work(n), np.empty((6, 6)),
-                       np.empty(6), np.empty((6, 6)), np.zeros(k, np.bool_),
-                       np.empty(6))  # fmt: skip
+    return GiveWayWork(np.empty((6, n)), np.empty((n, n)), np.empty((k, n)), np.empty(k),
+                       np.zeros(n), np.empty(n), np.empty(n), np.full(n, np.inf), np.empty(6),
+                       penalty_work(6, k), penalty_work(n, k))  # fmt: skip
 
 
 @njit(cache=True)
@@ -87,10 +72,11 @@ def tension_feasible_command(X, Xd, u, model_hat, dist, floor, W, E, bound, n_bo
     approach bounds of the avoidance law. They are penalties of weight ``w`` against 1 for the
     command, not constraints: braking may itself need a slack cable, and a limit too costly to
     keep exactly is partly given up.
-    Each pass solves a least-squares problem in ``T`` bounded below by the floor
-    (:func:`cablerobot.core.linalg.box_lsq_into`, no upper bounds) with the penalties of the
-    rows the previous pass crossed, until that set repeats. Where ``T_u`` already keeps the
-    floor, ``u`` is returned unchanged.
+    It is solved in the tensions, ``d = T − T_u ≥ floor − T_u``, by the damped passes of
+    :func:`cablerobot.core.penalty_rows.damped_passes_into`: each a least-squares problem
+    bounded below by the floor (:func:`cablerobot.core.bounded_lsq.box_lsq_into`, no upper
+    bounds) with the penalties of the rows the point reached breaks, until that set repeats.
+    Where ``T_u`` already keeps the floor, ``u`` is returned unchanged.
 
     Parameters
     ----------
@@ -239,16 +225,20 @@ def give_way_shortcut_into(u, T_u, model_hat, dist, floor, W, E, bound, weights,
                            P, bias, gw, cw, T, tau):  # fmt: skip
     """The first part of :func:`give_way_into`, for six cables and the exact distribution
     where ``u`` keeps the floor (most calls of the barrier filter: ``u`` breaks a barrier row):
-    the answer without the floor (:func:`cablerobot.core.penalty_rows.penalty_passes_into`),
-    where its tensions keep the floor too. Returns True where it found the answer (written
-    into ``gw.v``, ``T``, ``tau``); otherwise ``T``, ``tau`` are as they were and
-    :func:`give_way_general_into` must solve. Inlined where the loop calls it, with no
-    structure passed.
+    the answer without the floor (:func:`cablerobot.core.penalty_rows.damped_passes_into` in
+    the command, warm-started), where its tensions keep the floor too. Returns True where it
+    found the answer (written into ``gw.v``, ``T``, ``tau``); otherwise ``T``, ``tau`` are as
+    they were and :func:`give_way_general_into` must solve. Inlined where the loop calls it,
+    with no structure passed.
     """
     if not (dist.method == METHOD_EXACT and T_u.shape[0] == 6 and min_of(T_u) >= floor):
         return False
-    if not penalty_passes_into(u, W, E, bound, weights, n_bound, gw):
+    # the box is not read: the command is unbounded
+    if not damped_passes_into(W, u, E, bound, weights, n_bound, gw.lb, gw.ub, False, True, 6,
+                              gw.command):  # fmt: skip
         return False
+    for k in range(6):
+        gw.v[k] = gw.command.y[k]
     exact_tension_change_into(u, gw.v, model_hat, P, gw, cw)
     for i in range(6):
         if T_u[i] + gw.d0[i] < floor:
@@ -263,17 +253,7 @@ def give_way_general_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, we
     """The part of :func:`give_way_into` after its shortcut: the penalised QP in the
     tensions, with the floor as a bound; arguments and returns as there."""
     n = T_u.shape[0]
-    N, H0, G, H, f, d0, lb, v, crossed = (
-        gw.N,
-        gw.H0,
-        gw.G,
-        gw.H,
-        gw.f,
-        gw.d0,
-        gw.lb,
-        gw.v,
-        gw.crossed,
-    )
+    N, H0, G, lb, v = gw.N, gw.H0, gw.G, gw.lb, gw.v
     for k in range(6):
         v[k] = u[k]
     # N = −D̂⁻¹ S_Jᵀ column by column, with D̂ = blockdiag(m I, Pᵀ I P) (Eq. (1))
@@ -309,52 +289,29 @@ def give_way_general_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, we
         for a in range(n):
             H0[a, a] += 1e-9 * tr / n
     for j in range(n_bound):
-        crossed[j] = False
+        s_j = bound[j]
+        for k in range(6):
+            s_j -= E[j, k] * u[k]
+        gw.s[j] = s_j
         for a in range(n):
             s = 0.0
             for k in range(6):
                 s += E[j, k] * N[k, a]
             G[j, a] = s
-    above_floor = True
     for a in range(n):
         lb[a] = floor - T_u[a]  # in d = T − T_u
-        above_floor = above_floor and lb[a] <= 0.0
-    d = gw.box.x
-    passes = 2 * n_bound + 2
-    if above_floor:
-        # the first pass (no penalty) would return u itself and cross the rows u breaks:
-        # start from there
-        passes -= 1
-        for j in range(n_bound):
-            crossed[j] = row_broken(E, j, u, bound)
-    # semismooth Newton on the one-sided penalties: each pass penalises exactly the limits the
-    # previous pass crossed, until that set repeats (a convex piecewise-quadratic problem)
-    for _ in range(passes):
+    # the command's problem in the tensions: min dᵀ H0 d + Σ_j w_j max(0, G_j·d − s_j)² over
+    # d ≥ lb (from d = 0, u itself, where that keeps the floor)
+    ok = damped_passes_into(H0, gw.zero, G, gw.s, weights, n_bound, lb, gw.ub, True, False, n,
+                            gw.tension)  # fmt: skip
+    if not ok:
+        return False, False, res_u  # v is u
+    d = gw.tension.y
+    for k in range(6):
+        s = 0.0
         for a in range(n):
-            f[a] = 0.0
-            for b in range(n):
-                H[a, b] = H0[a, b]
-        for j in range(n_bound):
-            if crossed[j]:
-                s_j = bound[j]
-                for k in range(6):
-                    s_j -= E[j, k] * u[k]
-                for a in range(n):
-                    f[a] += weights[j] * s_j * G[j, a]
-                    for b in range(n):
-                        H[a, b] += weights[j] * G[j, a] * G[j, b]
-        if not solve_into(H, f, d0, gw.lu):
-            for k in range(6):
-                v[k] = u[k]
-            return False, False, res_u
-        box_lsq_into(H, d0, lb, gw.ub, gw.box)  # feasible even where not converged
-        for k in range(6):
-            s = 0.0
-            for a in range(n):
-                s += N[k, a] * d[a]
-            v[k] = u[k] + s
-        if not recross(E, v, bound, n_bound, crossed):
-            break
+            s += N[k, a] * d[a]
+        v[k] = u[k] + s
     # (with the exact distribution these are T_u + d; solved afresh, the guarded law's
     # commands stay bit for bit those of the record in tests/data)
     ok, residual = feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw)

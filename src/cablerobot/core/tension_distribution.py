@@ -34,7 +34,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .linalg import box_lsq, solve
+from .bounded_lsq import box_lsq
+from .linalg import solve
 
 METHOD_EXACT = 0
 METHOD_QP = 1
