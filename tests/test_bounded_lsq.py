@@ -57,13 +57,14 @@ def test_box_lsq_matches_scipy():
 @given(st.integers(0, 10_000))
 @settings(max_examples=60, deadline=None)
 def test_an_ill_conditioned_problem_is_solved_too(seed):
-    # the give-way's normal matrices: a metric plus rows of weight 1e4 (condition ~1e7). A
-    # solve of the free variables' problem there leaves a round-off step of ~1e-10, which no
-    # fixed tolerance tells from a real one: taken again and again, it once used up the
-    # iteration limit before the bounds' multipliers were ever checked
+    # the give-way's normal matrices: a small metric plus a few rows of weight 1e4 (condition
+    # ~2e7 here, 1e7 in the give-way's case that showed it). A solve of the free variables'
+    # problem there leaves a round-off step of ~1e-10, which no fixed tolerance tells from a
+    # real one: taken again and again, it used up the iteration limit before the bounds'
+    # multipliers were ever checked (in a quarter of these draws)
     rng = np.random.default_rng(seed)
-    B = rng.normal(size=(6, 6)) + 2 * np.eye(6)
-    rows = rng.normal(size=(rng.integers(3, 7), 6))
+    B = 0.03 * (rng.normal(size=(6, 6)) + 2 * np.eye(6))
+    rows = rng.normal(size=(rng.integers(2, 6), 6))
     H = B.T @ B + 1e4 * rows.T @ rows
     x0 = rng.normal(scale=10.0, size=6)
     lb = x0 + rng.normal(scale=10.0, size=6)  # about half of the bounds bind
