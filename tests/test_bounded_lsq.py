@@ -71,6 +71,10 @@ def test_an_ill_conditioned_problem_is_solved_too(seed):
     x, ok = box_lsq(H, x0, lb, np.full(6, np.inf))
     A = np.linalg.cholesky(H).T  # (x − x0)ᵀ H (x − x0) = ‖A (x − x0)‖²
     ref = lsq_linear(A, A @ x0, bounds=(lb, np.inf), tol=1e-14, method="bvls").x
-    cost = lambda z: (z - x0) @ H @ (z - x0)  # noqa: E731
+    # the cost as the squared norm: the quadratic form's terms (H ~1e5 times steps of ~30)
+    # cancel to ~1e-8 of the cost, above the tolerance below (seed 274 fell there, with the
+    # two points' costs 3e-14 apart as the squared norm; over 3000 draws the quadratic form
+    # failed 12, the norm none)
+    cost = lambda z: float(np.sum((A @ (z - x0)) ** 2))  # noqa: E731
     assert ok and np.all(x >= lb)
     assert cost(x) <= cost(ref) * (1 + 1e-9) + 1e-9

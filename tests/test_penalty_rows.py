@@ -169,11 +169,14 @@ def _tension_space_answer(seed, floor_quantile=None):
 @pytest.mark.parametrize("seed", [164, 279])
 def test_the_tension_space_passes_do_not_cycle_either(seed):
     # the two random problems whose passes in the tensions, undamped, cycled and ended at
-    # 564 and 3200 times the minimum cost
+    # 564 and 3200 times the minimum cost; oracle: scipy's L-BFGS-B on the same cost over
+    # the command (no floor here)
     v, problem, *_ = _tension_space_answer(seed)
-    v_min, _ = _solve(*problem)
-    c, c_min = _cost(v, *problem), _cost(v_min, *problem)
-    assert c <= c_min * (1 + 1e-6)
+    ref = minimize(lambda y: _cost(y, *problem), problem[0],
+                   jac=lambda y: _cost_gradient(y, *problem), method="L-BFGS-B",
+                   options={"ftol": 1e-15, "gtol": 1e-11, "maxiter": 10_000})  # fmt: skip
+    c, c_ref = _cost(v, *problem), _cost(ref.x, *problem)
+    assert c <= c_ref * (1 + 1e-7) + 1e-9
 
 
 @given(st.integers(0, 10_000), st.sampled_from([0.3, 0.5, 0.8]))

@@ -95,7 +95,7 @@ def box_lsq_into(H, x0, lb, ub, bw):
     """:func:`box_lsq` with the scratch ``bw`` (:class:`BoxWork` of ``x0``'s size): the
     minimiser is left in ``bw.x``; returns ``ok``. Allocates nothing."""
     n = x0.shape[0]
-    x, fixed, g, p, free = bw.x, bw.fixed, bw.g, bw.p, bw.free
+    x, fixed, g = bw.x, bw.fixed, bw.g
     any_fixed = False
     for i in range(n):
         fixed[i] = False
@@ -125,48 +125,11 @@ def box_lsq_into(H, x0, lb, ub, bw):
         for i in range(n):
             big_g = max(big_g, abs(g[i]))
         if not at_min:
-            nf = 0
-            for i in range(n):
-                p[i] = 0.0
-                if not fixed[i]:
-                    free[nf] = i
-                    nf += 1
-            if nf > 0:
-                Hf, gf, pf = bw.Hf, bw.gf, bw.pf
-                for a in range(nf):
-                    gf[a] = -g[free[a]]
-                    for b in range(nf):
-                        Hf[a, b] = H[free[a], free[b]]
-                if not solve_leading_into(Hf, gf, pf, bw.lu, nf):
-                    return False
-                for a in range(nf):
-                    p[free[a]] = pf[a]
-            step = 0.0
-            big_x = 0.0
-            for i in range(n):
-                step = max(step, abs(p[i]))
-                big_x = max(big_x, abs(x[i]))
-            if step > 1e-12 * (1.0 + big_x):
-                alpha = 1.0
-                block = -1
-                for i in range(n):
-                    if not fixed[i] and p[i] < 0.0:
-                        a = (lb[i] - x[i]) / p[i]
-                        if a < alpha:
-                            alpha = a
-                            block = i
-                    elif not fixed[i] and p[i] > 0.0:
-                        a = (ub[i] - x[i]) / p[i]
-                        if a < alpha:
-                            alpha = a
-                            block = i
-                for i in range(n):
-                    x[i] += alpha * p[i]
-                if block >= 0:
-                    x[block] = lb[block] if p[block] < 0.0 else ub[block]
-                    fixed[block] = True
-                else:
-                    at_min = True
+            ok, moved, full = free_step_into(H, g, lb, ub, bw, n)
+            if not ok:
+                return False
+            if moved:
+                at_min = full
                 continue
         worst = -1
         mu = -1e-12 * (1.0 + big_g)
@@ -181,3 +144,59 @@ def box_lsq_into(H, x0, lb, ub, bw):
         fixed[worst] = False
         at_min = False
     return False
+
+
+@njit(cache=True, inline="always")
+def free_step_into(H, g, lb, ub, bw, n):
+    """One step of :func:`box_lsq_into` over its free variables (those not in ``bw.fixed``),
+    with ``g`` the gradient at ``bw.x``: the Newton step of the free variables' problem
+    (``bw.p``), cut at the first bound it meets, which is then fixed.
+
+    Returns ``ok, moved, full``: ``ok`` False where the free variables' block of ``H`` is
+    singular; ``moved`` False where the step is round-off (the free variables are at their
+    minimiser: nothing is changed); ``full`` where the whole step was taken (no bound met).
+    """
+    x, fixed, p, free = bw.x, bw.fixed, bw.p, bw.free
+    nf = 0
+    for i in range(n):
+        p[i] = 0.0
+        if not fixed[i]:
+            free[nf] = i
+            nf += 1
+    if nf > 0:
+        Hf, gf, pf = bw.Hf, bw.gf, bw.pf
+        for a in range(nf):
+            gf[a] = -g[free[a]]
+            for b in range(nf):
+                Hf[a, b] = H[free[a], free[b]]
+        if not solve_leading_into(Hf, gf, pf, bw.lu, nf):
+            return False, False, False
+        for a in range(nf):
+            p[free[a]] = pf[a]
+    step = 0.0
+    big_x = 0.0
+    for i in range(n):
+        step = max(step, abs(p[i]))
+        big_x = max(big_x, abs(x[i]))
+    if not step > 1e-12 * (1.0 + big_x):
+        return True, False, False
+    alpha = 1.0
+    block = -1
+    for i in range(n):
+        if not fixed[i] and p[i] < 0.0:
+            a = (lb[i] - x[i]) / p[i]
+            if a < alpha:
+                alpha = a
+                block = i
+        elif not fixed[i] and p[i] > 0.0:
+            a = (ub[i] - x[i]) / p[i]
+            if a < alpha:
+                alpha = a
+                block = i
+    for i in range(n):
+        x[i] += alpha * p[i]
+    if block < 0:
+        return True, True, True
+    x[block] = lb[block] if p[block] < 0.0 else ub[block]
+    fixed[block] = True
+    return True, True, False

@@ -54,7 +54,7 @@ def give_way_work(n, k):
     """A :class:`GiveWayWork` for ``n`` cables and up to ``k`` rows."""
     return GiveWayWork(np.empty((6, n)), np.empty((n, n)), np.empty((k, n)), np.empty(k),
                        np.zeros(n), np.empty(n), np.empty(n), np.full(n, np.inf), np.empty(6),
-                       penalty_work(6, k), penalty_work(n, k))  # fmt: skip
+                       penalty_work(6, k, False), penalty_work(n, k))  # fmt: skip
 
 
 @njit(cache=True)

@@ -28,15 +28,16 @@ class PenaltyWork(NamedTuple):
     warm: np.ndarray  #: (k,) bool, the rows the last answer penalised (the warm start)
     L: np.ndarray  #: (m, m) factor / elimination scratch
     y0: np.ndarray  #: (m,) a bounded pass's minimiser before the bounds
-    box: BoxWork  #: a bounded pass's scratch
+    box: BoxWork  #: a bounded pass's scratch (of size 0 where no pass is bounded)
 
 
 @njit(cache=True)
-def penalty_work(m, k):
-    """A :class:`PenaltyWork` for ``m`` unknowns and up to ``k`` rows."""
+def penalty_work(m, k, bounded=True):
+    """A :class:`PenaltyWork` for ``m`` unknowns and up to ``k`` rows; its box scratch is
+    empty unless the problems it serves are ``bounded``."""
     return PenaltyWork(np.empty((m, m)), np.empty(m), np.empty(m), np.empty(m),
                        np.zeros(k, np.bool_), np.zeros(k, np.bool_), np.empty((m, m)),
-                       np.empty(m), box_work(m))  # fmt: skip
+                       np.empty(m), box_work(m if bounded else 0))  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -161,9 +162,9 @@ def damped_passes_into(A, c, G, s, weights, n_rows, lb, ub, bounded, warm_start,
             converged = not recross(G, y, s, n_rows, crossed)
         else:
             passes = 0
-    fx = penalised_cost(x, x, 0.0, c, A, G, s, weights, n_rows, m)
     if converged:
         passes = 0
+    fx = penalised_cost(x, x, 0.0, c, A, G, s, weights, n_rows, m) if passes > 0 else 0.0
     for _ in range(passes):
         ok = penalty_pass_into(A, c, G, s, weights, n_rows, lb, ub, bounded, m, pw)
         if not ok:
