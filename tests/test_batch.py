@@ -169,3 +169,32 @@ def test_the_loop_without_reference_counting_frees_all_it_allocates():
     for sc in scs[1:3]:
         s = simulate(sc, warn=False).summary["obstacles"]
         assert s["ee_avoidance_time"] + s["cable_avoidance_time"] > 0.0
+
+
+def _core_inputs(sc):
+    """Everything ``simulate`` hands the compiled core for ``sc`` (both loops' inputs)."""
+    inputs = [sc.robot.model(sc.payload), sc.robot.model(sc.model_payload, mass=sc.model_mass),
+              sc.distribution(), sc.regulator.gain(), sc.packed_obstacles(),
+              sc.packed_avoidance(True), sc.loop(), sc.start, sc.goal]  # fmt: skip
+    if sc.digital is not None:
+        hw, y0 = sc.hardware.pack(
+            sc.robot, sc.start, sc.robot.static_tensions(sc.start, sc.payload)
+        )
+        inputs += [hw, y0, sc.digital.pack(sc.robot, sc.payload, sc.dt), sc.sensors.pack(sc.dt)]
+    return inputs
+
+
+@pytest.mark.parametrize("name", ["sec41-optimized", "sec33-moving", "sec5-obstacle"])
+def test_a_pickled_scenario_hands_the_core_the_same_types(name):
+    # a worker process gets its scenario by pickle; numba compiles a function once per
+    # argument type, and a read-only array is another type than a writable one: the robot's
+    # frozen arrays came back writable, and each worker compiled the whole loop again (the
+    # CLI's DLCC gain search took 221 s on a cold worker cache against 4.4 s warm)
+    import pickle
+
+    from numba import typeof
+
+    sc = cr.load_scenario(name)
+    there = pickle.loads(pickle.dumps(sc))
+    assert [typeof(x) for x in _core_inputs(there)] == [typeof(x) for x in _core_inputs(sc)]
+    assert not there.robot.anchors.flags.writeable

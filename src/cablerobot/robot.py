@@ -104,6 +104,15 @@ class Robot:
     name: str = "robot"
     description: str = field(default="", repr=False)
 
+    def __setstate__(self, state):
+        # unpickled (in a worker process), numpy arrays come back writable; numba types a
+        # read-only array apart from a writable one, so a worker would compile the whole loop
+        # again for its copy of the robot (about 2.5 min per worker from an empty cache)
+        for key, value in state.items():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(self, key, value)
+
     def __post_init__(self):
         anchors = as_array(self.anchors, "anchors", (-1, 3))
         n = anchors.shape[0]
