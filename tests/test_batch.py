@@ -188,8 +188,9 @@ def _core_inputs(sc):
 def test_a_pickled_scenario_hands_the_core_the_same_types(name):
     # a worker process gets its scenario by pickle; numba compiles a function once per
     # argument type, and a read-only array is another type than a writable one: the robot's
-    # frozen arrays came back writable, and each worker compiled the whole loop again (the
-    # CLI's DLCC gain search took 221 s on a cold worker cache against 4.4 s warm)
+    # frozen arrays came back writable, and each worker compiled the whole loop again (from
+    # an empty cache, after a first simulate, the CLI's DLCC gain search took 221 s; 5.5 s
+    # once the workers found the main process's compiled loop in the cache)
     import pickle
 
     from numba import typeof

@@ -154,7 +154,8 @@ def free_step_into(H, g, lb, ub, bw, n):
 
     Returns ``ok, moved, full``: ``ok`` False where the free variables' block of ``H`` is
     singular; ``moved`` False where the step is round-off (the free variables are at their
-    minimiser: nothing is changed); ``full`` where the whole step was taken (no bound met).
+    minimiser: ``bw.x`` and ``bw.fixed`` are left as they were); ``full`` where the whole step
+    was taken (no bound met).
     """
     x, fixed, p, free = bw.x, bw.fixed, bw.p, bw.free
     nf = 0
