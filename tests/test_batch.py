@@ -198,4 +198,4 @@ def test_a_pickled_scenario_hands_the_core_the_same_types(name):
     sc = cr.load_scenario(name)
     there = pickle.loads(pickle.dumps(sc))
     assert [typeof(x) for x in _core_inputs(there)] == [typeof(x) for x in _core_inputs(sc)]
-    assert not there.robot.anchors.flags.writeable
+    assert not sc.robot.anchors.flags.writeable and not there.robot.anchors.flags.writeable

@@ -104,14 +104,18 @@ class Robot:
     name: str = "robot"
     description: str = field(default="", repr=False)
 
+    def _set_frozen(self, values):
+        """Set the fields ``values`` (name -> value), every array among them read-only."""
+        for key, value in values.items():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(self, key, value)
+
     def __setstate__(self, state):
         # unpickled (in a worker process), numpy arrays come back writable; numba types a
         # read-only array apart from a writable one, so a worker would compile the whole loop
         # again for its copy of the robot (about 2.5 min per worker from an empty cache)
-        for key, value in state.items():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-            object.__setattr__(self, key, value)
+        self._set_frozen(state)
 
     def __post_init__(self):
         anchors = as_array(self.anchors, "anchors", (-1, 3))
@@ -148,10 +152,7 @@ class Robot:
             "com_offset": as_array(self.com_offset, "com_offset", (3,)),
         }
         values.update(_tension_limits(self.t_min, self.t_max, n))
-        for key, value in values.items():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-            object.__setattr__(self, key, value)
+        self._set_frozen(values)
         for i in range(n):
             for j in range(i + 1, n):
                 if np.allclose(anchors[i], anchors[j]) and np.allclose(
