@@ -24,10 +24,9 @@ def loop_only(scenario, avoidance):
     from cablerobot.core import integrator
 
     sc = scenario
-    args = (sc.start, np.zeros(6), sc.robot.model(sc.payload),
-            sc.robot.model(sc.model_payload, mass=sc.model_mass), sc.distribution(), sc.goal,
-            sc.regulator.gain(), sc.packed_obstacles(), sc.packed_avoidance(avoidance),
-            sc.loop())  # fmt: skip
+    ci = sc.core_inputs(avoidance)
+    args = (sc.start, np.zeros(6), ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
+            ci.avoid, ci.loop)  # fmt: skip
     return lambda: integrator.run_closed_loop(*args)
 
 

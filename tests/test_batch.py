@@ -103,10 +103,9 @@ def test_a_ring_of_logs_keeps_the_last_samples_and_the_same_run(campaign_cases):
     # logs shorter than the run hold its last samples, row k % rows; the run itself and its
     # extremes are the same as with whole logs
     sc = camp.case_scenario(campaign_cases[0]).with_changes(duration=0.2)
-    args = (sc.start, np.zeros(6), sc.robot.model(sc.payload),
-            sc.robot.model(sc.model_payload, mass=sc.model_mass), sc.distribution(),
-            sc.goal, sc.regulator.gain(), sc.packed_obstacles(), sc.packed_avoidance(True),
-            sc.loop())  # fmt: skip
+    ci = sc.core_inputs(True)
+    args = (sc.start, np.zeros(6), ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
+            ci.avoid, ci.loop)  # fmt: skip
     n, m = 6, 1
     whole, ring = log_buffers(sc.loop().n_steps + 1, n, m), log_buffers(7, n, m)
     e_whole, e_ring = extremes_buffers(), extremes_buffers()
@@ -172,10 +171,9 @@ def test_the_loop_without_reference_counting_frees_all_it_allocates():
 
 
 def _core_inputs(sc):
-    """Everything ``simulate`` hands the compiled core for ``sc`` (both loops' inputs)."""
-    inputs = [sc.robot.model(sc.payload), sc.robot.model(sc.model_payload, mass=sc.model_mass),
-              sc.distribution(), sc.regulator.gain(), sc.packed_obstacles(),
-              sc.packed_avoidance(True), sc.loop(), sc.start, sc.goal]  # fmt: skip
+    """Everything ``simulate`` hands the compiled core for ``sc`` (``Scenario.core_inputs``,
+    which ``simulate`` and the batch call, and the digital loop's own inputs)."""
+    inputs = [*sc.core_inputs(True), sc.start, sc.goal]
     if sc.digital is not None:
         hw, y0 = sc.hardware.pack(
             sc.robot, sc.start, sc.robot.static_tensions(sc.start, sc.payload)

@@ -31,15 +31,8 @@ def _packed(sc, avoidance):
     """The core's inputs of one scenario: (shared inputs, its obstacles)."""
     if sc.digital is not None:
         raise ConfigError(f"{sc.name}: simulate_batch runs the continuous loop only, not digital")
-    shared = (
-        sc.robot.model(sc.payload),
-        sc.robot.model(sc.model_payload, mass=sc.model_mass),
-        sc.distribution(),
-        sc.regulator.gain(),
-        sc.packed_avoidance(avoidance),
-        sc.loop(),
-    )
-    return shared, sc.packed_obstacles()
+    ci = sc.core_inputs(avoidance)
+    return (ci.plant, ci.model_hat, ci.dist, ci.K, ci.avoid, ci.loop), ci.obstacles
 
 
 def _signature(value):

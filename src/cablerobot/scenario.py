@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
 from .core import tension_distribution as td
 from .core.avoidance import AvoidSettings
 from .core.integrator import Loop
+from .core.model import Model
 from .core.scene import Obstacles, clearances
 from .core.step import PLANT_MOTOR, PLANT_TENSION
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
@@ -267,9 +269,35 @@ class Scenario:
             return no_avoidance(self.robot.ee_radius)
         return self.avoidance.pack(self.robot.ee_radius, enabled)
 
+    def core_inputs(self, avoidance: bool = True) -> CoreInputs:
+        """The compiled closed loop's inputs from this scenario, by name (:class:`CoreInputs`);
+        ``avoidance`` as in :meth:`packed_avoidance`."""
+        return CoreInputs(
+            plant=self.robot.model(self.payload),
+            model_hat=self.robot.model(self.model_payload, mass=self.model_mass),
+            dist=self.distribution(),
+            K=self.regulator.gain(),
+            obstacles=self.packed_obstacles(),
+            avoid=self.packed_avoidance(avoidance),
+            loop=self.loop(),
+        )
+
     def with_changes(self, **changes) -> Scenario:
         """A copy with some fields replaced (checked again)."""
         return replace(self, **changes)
+
+
+class CoreInputs(NamedTuple):
+    """What the compiled closed loop (:func:`cablerobot.core.integrator.run_closed_loop`, the
+    batch and the digital loop) takes from a :class:`Scenario` besides its start and goal."""
+
+    plant: Model  #: the true robot with the plant's payload
+    model_hat: Model  #: the controller's model (its payload and end-effector mass)
+    dist: td.Distribution  #: how the controller shares the wrench among the cables
+    K: np.ndarray  #: (6, 12) regulator gain
+    obstacles: Obstacles  #: the packed obstacles
+    avoid: AvoidSettings  #: the packed avoidance settings
+    loop: Loop  #: steps, control period and stop rules
 
 
 def check_static_pose(robot, X, payload, label):

@@ -218,22 +218,19 @@ def simulate(
         sc = sc.with_changes(**changes)
     elif model_payload is not None:
         sc = sc.with_changes(model_payload=model_payload)
-    plant = sc.robot.model(sc.payload)
-    model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
-    K = sc.regulator.gain()
+    ci = sc.core_inputs(avoidance)
     dlogs = None
     if sc.digital is None:
         status, k_end, logs = integrator.run_closed_loop(
-            sc.start, np.zeros(6), plant, model_hat, sc.distribution(), sc.goal, K,
-            sc.packed_obstacles(), sc.packed_avoidance(avoidance), sc.loop(),
+            sc.start, np.zeros(6), ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
+            ci.avoid, ci.loop,
         )  # fmt: skip
     else:
         hw, y0 = sc.hardware.pack(
             sc.robot, sc.start, sc.robot.static_tensions(sc.start, sc.payload)
         )
         status, k_end, logs, dlogs = run_digital_loop(
-            y0, plant, model_hat, sc.distribution(), sc.goal, K, sc.packed_obstacles(),
-            sc.packed_avoidance(avoidance), sc.loop(),
+            y0, ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles, ci.avoid, ci.loop,
             sc.digital.pack(sc.robot, sc.payload, sc.dt), sc.sensors.pack(sc.dt), hw,
         )  # fmt: skip
     m = k_end + 1
