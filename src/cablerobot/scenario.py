@@ -288,8 +288,9 @@ class Scenario:
 
 
 class CoreInputs(NamedTuple):
-    """What the compiled closed loop (:func:`cablerobot.core.integrator.run_closed_loop`, the
-    batch and the digital loop) takes from a :class:`Scenario` besides its start and goal."""
+    """The inputs that the compiled loops (:func:`cablerobot.core.integrator.run_closed_loop`,
+    the batch and the digital loop) share, from a :class:`Scenario`: all of the continuous
+    loop's but the start and goal; the digital loop adds its own three."""
 
     plant: Model  #: the true robot with the plant's payload
     model_hat: Model  #: the controller's model (its payload and end-effector mass)
