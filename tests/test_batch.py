@@ -107,10 +107,10 @@ def test_a_ring_of_logs_keeps_the_last_samples_and_the_same_run(campaign_cases):
     args = (sc.start, np.zeros(6), ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
             ci.avoid, ci.loop)  # fmt: skip
     n, m = 6, 1
-    whole, ring = log_buffers(sc.loop().n_steps + 1, n, m), log_buffers(7, n, m)
+    whole, ring = log_buffers(ci.loop.n_steps + 1, n, m), log_buffers(7, n, m)
     e_whole, e_ring = extremes_buffers(), extremes_buffers()
     assert run_closed_loop_into(*args, whole, e_whole) == run_closed_loop_into(*args, ring, e_ring)
-    k_end = sc.loop().n_steps
+    k_end = ci.loop.n_steps
     for k in range(k_end - 6, k_end + 1):
         assert np.array_equal(ring.X[k % 7], whole.X[k])
         assert np.array_equal(ring.T[k % 7], whole.T[k])
