@@ -8,6 +8,7 @@ import pytest
 import cablerobot as cr
 from cablerobot.core import sensors as sn
 from cablerobot.digital import DigitalSettings, HardwareSettings, SensorSettings
+from cablerobot.errors import ConfigError
 
 
 @pytest.fixture(scope="module")
@@ -175,3 +176,20 @@ def test_digital_loop_on_an_eight_cable_robot():
     assert r.summary["status"] == "ok" and r.tensions.shape[1] == 8
     assert r.summary["final_position_error_norm"] < 0.01
     assert r.summary["digital"]["slack_cable_samples"] == 0
+
+
+def test_the_digital_inputs_start_at_rest_at_the_start_pose():
+    sc = cr.load_scenario("sec5-regulation")
+    di = sc.digital_inputs()
+    n = sc.robot.n_cables
+    assert di.y0.shape == (12 + 4 * n,)
+    np.testing.assert_array_equal(di.y0[:6], sc.start)
+    np.testing.assert_array_equal(di.y0[6:12], 0.0)
+    # elastic cables: free lengths shortened by the static tension's stretch, q0 EA / (EA + T0)
+    T0 = sc.robot.static_tensions(sc.start, sc.payload)
+    EA = di.hardware.axial_stiffness
+    assert sc.hardware.cables == "elastic"
+    q0 = sc.robot.cable_lengths(sc.start)
+    np.testing.assert_allclose(di.hardware.free_length0, q0 * EA / (EA + T0), rtol=1e-12)
+    with pytest.raises(ConfigError, match="sec31-qz50: no digital block"):
+        cr.load_scenario("sec31-qz50").digital_inputs()

@@ -9,9 +9,12 @@ import numpy as np
 
 from .core import tension_distribution as td
 from .core.avoidance import AvoidSettings
+from .core.digital_loop import Digital
+from .core.drive import Hardware
 from .core.integrator import Loop
 from .core.model import Model
 from .core.scene import Obstacles, clearances
+from .core.sensors import Sensors
 from .core.step import PLANT_MOTOR, PLANT_TENSION
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import ConfigError, ControllerError, PoseError
@@ -282,6 +285,22 @@ class Scenario:
             loop=self.loop(),
         )
 
+    def digital_inputs(self) -> DigitalInputs:
+        """The digital loop's own inputs (:class:`DigitalInputs`), on top of
+        :meth:`core_inputs`; a scenario with no ``digital`` block has none
+        (:class:`ConfigError`)."""
+        if self.digital is None:
+            raise ConfigError(f"{self.name}: no digital block: the continuous loop runs it")
+        hardware, y0 = self.hardware.pack(
+            self.robot, self.start, self.robot.static_tensions(self.start, self.payload)
+        )
+        return DigitalInputs(
+            y0=y0,
+            digital=self.digital.pack(self.robot, self.payload, self.dt),
+            sensors=self.sensors.pack(self.dt),
+            hardware=hardware,
+        )
+
     def with_changes(self, **changes) -> Scenario:
         """A copy with some fields replaced (checked again)."""
         return replace(self, **changes)
@@ -299,6 +318,17 @@ class CoreInputs(NamedTuple):
     obstacles: Obstacles  #: the packed obstacles
     avoid: AvoidSettings  #: the packed avoidance settings
     loop: Loop  #: steps, control period and stop rules
+
+
+class DigitalInputs(NamedTuple):
+    """What the digital loop (:func:`cablerobot.core.digital_loop.run_digital_loop`) takes
+    besides the :class:`CoreInputs` and the goal, from a :class:`Scenario` with a ``digital``
+    block."""
+
+    y0: np.ndarray  #: (12 + 4n,) start state [X, Ẋ, β, β̇, β_m, β̇_m], at rest
+    digital: Digital  #: the two rates, the filters and the delays
+    sensors: Sensors  #: the sensors' resolution, noise and delay
+    hardware: Hardware  #: motors, cables and gears (free lengths from the static tensions)
 
 
 def check_static_pose(robot, X, payload, label):

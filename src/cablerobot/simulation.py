@@ -226,12 +226,10 @@ def simulate(
             ci.avoid, ci.loop,
         )  # fmt: skip
     else:
-        hw, y0 = sc.hardware.pack(
-            sc.robot, sc.start, sc.robot.static_tensions(sc.start, sc.payload)
-        )
+        di = sc.digital_inputs()
         status, k_end, logs, dlogs = run_digital_loop(
-            y0, ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles, ci.avoid, ci.loop,
-            sc.digital.pack(sc.robot, sc.payload, sc.dt), sc.sensors.pack(sc.dt), hw,
+            di.y0, ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles, ci.avoid,
+            ci.loop, di.digital, di.sensors, di.hardware,
         )  # fmt: skip
     m = k_end + 1
     if m == 0:
