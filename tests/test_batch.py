@@ -57,6 +57,26 @@ def test_a_digital_scenario_is_refused():
         simulate_batch([cr.load_scenario("sec5-regulation")])
 
 
+def test_runs_share_a_compiled_call_only_where_all_but_their_obstacles_agree():
+    # the batch runs one group with the first member's inputs: a key blind to an input would
+    # run every member with the first one's gain, loads or settings
+    from cablerobot.batch import _group_key, _packed
+    from cablerobot.obstacles import Obstacle
+
+    sc = cr.load_scenario("sec32-ee-o1")
+    moved = sc.with_changes(obstacles=(Obstacle.static([0.05, 0.0, 0.3], 0.02),))
+    key = _group_key(_packed(sc, True))
+    assert _group_key(_packed(moved, True)) == key
+    others = [
+        sc.with_changes(payload=sc.payload + 0.1),
+        sc.with_changes(regulator=dataclasses.replace(sc.regulator, q_pos=2 * sc.regulator.q_pos)),
+        sc.with_changes(duration=sc.duration + 1.0),
+        sc.with_changes(obstacles=(*sc.obstacles, *moved.obstacles)),
+    ]
+    assert all(_group_key(_packed(o, True)) != key for o in others)
+    assert _group_key(_packed(sc, False)) != key
+
+
 def _reduced(ee, cab, T, k_end):
     """An outcome row of a run whose samples ``0 … k_end`` had these clearances and tensions,
     folded in one at a time as the loop does (the last sample's pose: its index, 1, … 5)."""
@@ -172,13 +192,11 @@ def test_the_loop_without_reference_counting_frees_all_it_allocates():
 
 def _core_inputs(sc):
     """Everything ``simulate`` hands the compiled core for ``sc`` (``Scenario.core_inputs``,
-    which ``simulate`` and the batch call, and the digital loop's own inputs)."""
+    which ``simulate`` and the batch call, and ``Scenario.digital_inputs``, which the digital
+    loop adds)."""
     inputs = [*sc.core_inputs(True), sc.start, sc.goal]
     if sc.digital is not None:
-        hw, y0 = sc.hardware.pack(
-            sc.robot, sc.start, sc.robot.static_tensions(sc.start, sc.payload)
-        )
-        inputs += [hw, y0, sc.digital.pack(sc.robot, sc.payload, sc.dt), sc.sensors.pack(sc.dt)]
+        inputs += [*sc.digital_inputs()]
     return inputs
 
 

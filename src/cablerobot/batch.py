@@ -28,11 +28,17 @@ __all__ = ["simulate_batch"]
 
 
 def _packed(sc, avoidance):
-    """The core's inputs of one scenario: (shared inputs, its obstacles)."""
+    """The core's inputs of one scenario (:class:`~cablerobot.scenario.CoreInputs`)."""
     if sc.digital is not None:
         raise ConfigError(f"{sc.name}: simulate_batch runs the continuous loop only, not digital")
-    ci = sc.core_inputs(avoidance)
-    return (ci.plant, ci.model_hat, ci.dist, ci.K, ci.avoid, ci.loop), ci.obstacles
+    return sc.core_inputs(avoidance)
+
+
+def _group_key(ci):
+    """Bytes that the inputs of runs that can share one compiled call have in common: every
+    input but the obstacles, and the obstacles' shapes (the batch stacks those)."""
+    shared = tuple(v for f, v in ci._asdict().items() if f != "obstacles")
+    return _signature(shared) + _signature(tuple(np.shape(f) for f in ci.obstacles))
 
 
 def _signature(value):
@@ -101,16 +107,16 @@ def simulate_batch(scenarios: Sequence[Scenario], *, avoidance: bool = True) -> 
     """
     packed = [_packed(sc, avoidance) for sc in scenarios]
     groups = {}
-    for index, (shared, obs) in enumerate(packed):
-        key = _signature(shared) + _signature(tuple(np.shape(f) for f in obs))
-        groups.setdefault(key, []).append(index)
+    for index, ci in enumerate(packed):
+        groups.setdefault(_group_key(ci), []).append(index)
     rows = [None] * len(scenarios)
     for indices in groups.values():
-        plant, model_hat, dist, K, avoid, loop = packed[indices[0]][0]
+        ci = packed[indices[0]]
         X0s = np.ascontiguousarray([scenarios[i].start for i in indices], dtype=float)
         goals = np.ascontiguousarray([scenarios[i].goal for i in indices], dtype=float)
-        obstacles = _stack([packed[i][1] for i in indices])
-        out = core_batch.run_batch(X0s, goals, plant, model_hat, dist, K, obstacles, avoid, loop)
+        obstacles = _stack([packed[i].obstacles for i in indices])
+        out = core_batch.run_batch(X0s, goals, ci.plant, ci.model_hat, ci.dist, ci.K, obstacles,
+                                   ci.avoid, ci.loop)  # fmt: skip
         for b, i in enumerate(indices):
             rows[i] = _row(scenarios[i], out, b)
     return rows
