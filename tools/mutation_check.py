@@ -57,6 +57,7 @@ T_DLCC = ("tests/test_dlcc.py",)
 T_CBF = ("tests/test_avoidance_cbf.py",)
 T_PEN = ("tests/test_penalty_rows.py",)
 T_BOX = ("tests/test_bounded_lsq.py",)
+T_REF = ("tests/test_refuge.py",)
 
 MUTANTS = (
     # rotation
@@ -145,6 +146,15 @@ MUTANTS = (
     Mutant("core/give_way.py", "        if T_u[i] + gw.d0[i] < floor:",
            "        if T_u[i] + gw.d0[i] < floor - 1.0:",
            "give-way shortcut: tensions up to 1 N under the floor kept", T_CBF),
+    Mutant("core/refuge.py", "                t = 1.0\n                s = min(max((b - c) / a, 0.0), 1.0)",
+           "                t = 1.0\n                s = min(max((b + c) / a, 0.0), 1.0)",
+           "segment distance: wrong clamp at the second segment's end", T_REF),
+    Mutant("core/refuge.py", "        best = min(best, segment_segment_distance(pe, pe, c0, c1) - radius[j] - r_ee)",
+           "        best = min(best, segment_segment_distance(pe, pe, c0, c1) - radius[j])",
+           "sweep clearance: the end-effector sphere left out", T_REF),
+    Mutant("core/refuge.py", "                cost += np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)\n                if cost",
+           "                if cost", "refuge choice: the distance from the present position left out",
+           T_REF),
     # integrator
     Mutant("core/step.py", "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + 2.0 * a3[k] + a4[k])",
            "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + a3[k] + 2.0 * a4[k])", "RK4: stage weights",

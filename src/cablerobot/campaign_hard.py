@@ -15,6 +15,9 @@ plant carries 0.1 kg more than the model assumes. A case is a task only where bo
 at least 4 cm from every obstacle (end-effector sphere and cables, at the start and at the end
 of the run). It succeeds with no collision of the end-effector sphere or any cable and a final
 position error at most 1 cm above the same run's without obstacles (the load error leaves one).
+
+Under the barrier filter (``law = "cbf"``) the campaign sets a speed limit (``SPEED_LIMIT``)
+and the refuges' horizon (``REFUGE_HORIZON``, :mod:`cablerobot.core.refuge`).
 """
 
 from dataclasses import dataclass
@@ -42,6 +45,9 @@ LOAD_ERROR = 0.1
 #: the barrier filter's speed limit here [m/s]: about three times the fastest obstacle-free run
 #: of these tasks (0.56 m/s over 60 of them), so that it binds only where the filter flees
 SPEED_LIMIT = 1.5
+#: the barrier filter's refuge horizon here [s] (an obstacle at the campaign's top speed sweeps
+#: 1 m in it); chosen on the tuning seeds among 3 s, 2 s (4–11) and 1 s (4–7)
+REFUGE_HORIZON = 3.0
 
 
 @dataclass(frozen=True)
@@ -73,6 +79,7 @@ def base_scenario(law="guarded", duration=12.0):
             weights=LQRSettings(10.0, 30.0, 1.0),
             law=law,
             speed_limit=SPEED_LIMIT,
+            refuge_horizon=REFUGE_HORIZON if law == "cbf" else 0.0,
         ),
         name="campaign-hard",
     )

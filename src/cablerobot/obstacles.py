@@ -176,6 +176,20 @@ class AvoidanceSettings:
         Barrier filter only: the end-effector's largest translational speed [m/s], kept by a
         first-order barrier ``v̄ − ‖ẋ‖ ≥ 0`` near obstacles (None: no limit). The filter's
         escape of last resort on a suspended robot is to let it fall; this bounds how fast.
+    refuge_horizon : float
+        Barrier filter only: ``H``, how far ahead it predicts each obstacle's sweep (its present
+        velocity held) to choose where its nominal command steers [s] (0: always the goal).
+        Where a moving obstacle would sweep within ``refuge_margin`` of the robot at its goal
+        (end-effector sphere or a cable), the nominal command steers to a *refuge* instead: the
+        nearest pose of a lattice around the goal and the start that the robot holds with every
+        tension at least twice the floor and that the sweep leaves clear
+        (:mod:`cablerobot.core.refuge`). The continuous loop only.
+    refuge_margin : float
+        Barrier filter only: the sweep clearance the goal must keep to be steered to, and a
+        refuge to be chosen [m].
+    refuge_step : float
+        Barrier filter only: spacing of the refuge lattice [m] (three points across in x and y,
+        five in z, around each of the goal and the start).
     """
 
     safety_radius: float
@@ -198,6 +212,9 @@ class AvoidanceSettings:
     observer_time: float = 0.1
     observer_band: float = 0.05
     speed_limit: float | None = None
+    refuge_horizon: float = 0.0
+    refuge_margin: float = 0.03
+    refuge_step: float = 0.15
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -228,6 +245,9 @@ class AvoidanceSettings:
             set_("alpha_cap", as_float(self.alpha_cap, "alpha_cap", positive=True))
         if self.speed_limit is not None:
             set_("speed_limit", as_float(self.speed_limit, "speed_limit", positive=True))
+        set_("refuge_horizon", as_float(self.refuge_horizon, "refuge_horizon", nonnegative=True))
+        set_("refuge_margin", as_float(self.refuge_margin, "refuge_margin", nonnegative=True))
+        set_("refuge_step", as_float(self.refuge_step, "refuge_step", positive=True))
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if not isinstance(self.weights, LQRSettings):
@@ -260,6 +280,9 @@ class AvoidanceSettings:
             observer_time=self.observer_time,
             observer_band=self.observer_band,
             speed_limit=np.inf if self.speed_limit is None else self.speed_limit,
+            refuge_horizon=self.refuge_horizon,
+            refuge_margin=self.refuge_margin,
+            refuge_step=self.refuge_step,
         )
 
 
@@ -287,4 +310,7 @@ def no_avoidance(ee_radius):
         observer_time=0.0,
         observer_band=1.0,
         speed_limit=np.inf,
+        refuge_horizon=0.0,
+        refuge_margin=0.0,
+        refuge_step=0.15,
     )

@@ -65,6 +65,9 @@ class AvoidSettings(NamedTuple):
     observer_time: float  #: barrier filter: time constant of its acceleration-error estimate [s]
     observer_band: float  #: barrier filter: depth over which the estimate's share fades in [m]
     speed_limit: float  #: barrier filter: end-effector speed its speed barrier keeps [m/s] (inf)
+    refuge_horizon: float  #: barrier filter: H of its refuges' sweep prediction [s] (0: none)
+    refuge_margin: float  #: barrier filter: sweep clearance a refuge (and the goal) keeps [m]
+    refuge_step: float  #: barrier filter: spacing of the refuge lattice [m]
 
 
 class AvoidWork(NamedTuple):

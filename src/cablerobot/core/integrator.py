@@ -39,6 +39,7 @@ from .linalg import min_of
 from .logs import extremes_buffers, log_buffers, note_sample, record_row, reset_extremes
 from .motors import drum_motion_into, motor_torques_into
 from .plant import PlantWork, plant_work
+from .refuge import PLAN_EVERY, RefugeWork, plan_target, refuge_work
 from .scene import Geometry, clearances_of, geometry_buffers, scene_geometry_rotated_into
 from .step import PLANT_TENSION, RK4Work, plant_response_into, rk4_step_into, rk4_work
 
@@ -156,7 +157,7 @@ def run_closed_loop_into(X0, Xd0, plant, model_hat, dist, X_goal, K, obstacles, 
     The buffers are made here, once per run (:func:`loop_work`); the samples are stepped by
     :func:`closed_loop_steps`, which allocates nothing.
     """
-    lw = loop_work(plant.anchors.shape[0], obstacles.radius.shape[0])
+    lw = loop_work(plant.anchors.shape[0], obstacles.radius.shape[0], avoid.refuge_step)
     return closed_loop_steps(X0, X0.copy(), Xd0.copy(), plant, model_hat, dist, X_goal, K,
                              obstacles, avoid, loop, logs, ext, lw)  # fmt: skip
 
@@ -182,17 +183,19 @@ class LoopWork(NamedTuple):
     torque_log: np.ndarray  #: (n,) logged torques, Eq. (2) with the actual drum motion [N·m]
     drum_speed: np.ndarray  #: (n,) drum speeds [rad/s]
     drum_accel: np.ndarray  #: (n,) drum accelerations [rad/s²]
+    refuge: RefugeWork  #: the barrier filter's refuges (:mod:`cablerobot.core.refuge`)
 
 
 @njit(cache=True)
-def loop_work(n, m):
-    """:class:`LoopWork` for ``n`` cables and ``m`` obstacles (the held commands start at 0)."""
+def loop_work(n, m, refuge_step):
+    """:class:`LoopWork` for ``n`` cables and ``m`` obstacles (the held commands start at 0),
+    with a refuge lattice of spacing ``refuge_step`` [m]."""
     work = avoidance_workspace(m, n)
     return LoopWork(cable_state_buffers(n), cable_state_buffers(n), rk4_work(n), dynamics_work(),
                     plant_work(n), control_work(n), work, give_way_work(n, work.limits.shape[0]),
                     geometry_buffers(m, n), np.empty(m), np.empty((m, n)), np.empty(6),
                     np.empty(n), np.zeros(n), np.zeros(n), np.empty(n), np.empty(n),
-                    np.empty(n))  # fmt: skip
+                    np.empty(n), refuge_work(n, refuge_step))  # fmt: skip
 
 
 @njit(cache=True, _nrt=False)
@@ -231,6 +234,11 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
     status = STATUS_OK
     avoid_any = (avoid.ee_on or avoid.cables_on) and n_obs > 0
     smoothed = False  # the guarded law's command low-pass acted at the last control step
+    rw = lw.refuge
+    target = rw.target  # where the nominal command steers: the goal, or a refuge
+    for c in range(6):
+        target[c] = X_goal[c]
+    refuge_on = avoid_any and avoid.law == LAW_CBF and avoid.refuge_horizon > 0.0
     rows = logs.X.shape[0]
     work.observed[0] = 0.0  # the acceleration-error estimate starts afresh with each run
     reset_extremes(ext)
@@ -246,13 +254,16 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
             if avoid.law == LAW_CBF:
                 observe_into(avoid.observer_time, Xd, dt * ctrl_every, work.accel_error,
                              work.last_rate, work.last_cmd, work.observed)  # fmt: skip
+            if refuge_on and (k // ctrl_every) % PLAN_EVERY == 0:
+                plan_target(X, X_goal, X0, model_hat, dist, avoid, geometry, obstacles.radius, rw,
+                            cw)  # fmt: skip
             # avoidance_input_into, in parts: the law's call is made only where it acts
-            main_signal_into(X, Xd, X_goal, K, work.u, work.u_main, work.ee_active,
+            main_signal_into(X, Xd, target, K, work.u, work.u_main, work.ee_active,
                              work.cable_active, work.setpoints)  # fmt: skip
             near = avoid_any and any_near(X, geometry.centers, geometry.dist, avoid)
             n_bound = 0
             if near:
-                n_bound = avoidance_terms_into(X, Xd, X0, X_goal, model_hat.anchors, obstacles,
+                n_bound = avoidance_terms_into(X, Xd, X0, target, model_hat.anchors, obstacles,
                                                avoid, geometry, cs.R, cs.P, cs.Pd,
                                                work)  # fmt: skip
             okc, residual = feedback_linearization_into(Xd, work.u, model_hat, dist, cs.S, cs.P,
