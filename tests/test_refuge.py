@@ -193,3 +193,22 @@ def test_bad_refuge_settings_name_their_field(key, value):
     with pytest.raises(ConfigError, match=key):
         AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
                           law="cbf", **{key: value})  # fmt: skip
+
+
+def test_a_redundant_robot_gets_its_lattice_from_its_own_tension_distribution():
+    # eight cables: the static check goes through the controller's distribution (a QP here),
+    # whose tensions stay within the robot's limits; every usable pose is held by them
+    from cablerobot.obstacles import AvoidanceSettings
+    from cablerobot.regulator import LQRSettings
+
+    sc = cr.load_scenario("ipanema1-regulation")
+    av = AvoidanceSettings(safety_radius=0.3, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                           law="cbf", refuge_horizon=2.0)  # fmt: skip
+    far = Obstacle.static([*(sc.goal[:2] + 2.0), sc.goal[2]], 0.05)
+    sc = sc.with_changes(avoidance=av, obstacles=(far,))
+    rw, _, _ = _plan(sc)
+    assert rw.chosen[0] == -1  # the goal is clear
+    assert rw.usable.sum() > 0
+    for c in np.flatnonzero(rw.usable):
+        T = sc.robot.static_tensions(rw.poses[c], sc.model_payload)
+        assert T.min() >= refuge.REFUGE_TENSION * av.tension_floor - 1e-9

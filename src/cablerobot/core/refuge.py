@@ -9,8 +9,8 @@ towards a workspace edge, where the obstacle catches the cables that it cannot m
 further. The cables of a suspended robot only span the space between the anchors and the
 end-effector: a pose on the far side of the obstacle's path leaves that path no cable to cross.
 
-A refuge is a pose of a fixed lattice around the goal (the goal's orientation) that the
-robot holds statically (its tensions, by the controller's own distribution, at least
+A refuge is a pose of a fixed lattice around the goal and the start (the goal's orientation)
+that the robot holds statically (its tensions, by the controller's own distribution, at least
 ``REFUGE_TENSION`` times the tension floor) and that an obstacle's predicted sweep leaves
 clear. The prediction is the obstacle's present velocity held over a horizon ``H``: obstacle
 ``j`` sweeps the segment ``c_j → c_j + H v_j``, and a pose's *sweep clearance* is the least
@@ -41,11 +41,11 @@ class RefugeWork(NamedTuple):
     """The refuge lattice of one run and the choice made (:func:`refuge_work`)."""
 
     target: np.ndarray  #: (6,) the pose the nominal command steers to (the goal, or a refuge)
-    offsets: np.ndarray  #: (k, 3) the lattice's offsets from the goal [m]
+    offsets: np.ndarray  #: (k, 3) the lattice's offsets from its centre [m]
     goal_tips: np.ndarray  #: (n, 3) the attachment points at the goal, world frame [m]
-    poses: np.ndarray  #: (k, 6) the lattice: the goal shifted by each offset
-    tips: np.ndarray  #: (k, n, 3) the attachment points at each pose, world frame [m]
-    usable: np.ndarray  #: (k,) bool, the pose is held with every tension ≥ the refuge's
+    poses: np.ndarray  #: (2k, 6) the lattice: the goal, then the start, shifted by each offset
+    tips: np.ndarray  #: (2k, n, 3) the attachment points at each pose, world frame [m]
+    usable: np.ndarray  #: (2k,) bool, the pose is held with every tension ≥ the refuge's
     chosen: np.ndarray  #: (1,) int64, the refuge steered to (−1: the goal; −2: lattice unset)
     cable: CableState  #: scratch of the lattice's static check
     T: np.ndarray  #: (n,) scratch tensions [N]
