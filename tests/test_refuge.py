@@ -163,11 +163,32 @@ def test_a_clear_goal_is_kept_and_a_swept_one_gives_way_to_the_nearest_clear_ref
 def test_a_refuge_keeps_the_cables_clear_of_an_obstacle_the_filter_alone_lets_strike():
     # the filter alone flees the rising obstacle and it strikes a cable; steering to a refuge
     # above its path, the robot lets it pass and returns to the goal
-    alone = cr.simulate(_crossing(0.0), warn=False).summary
-    steered = cr.simulate(_crossing(), warn=False).summary
-    assert alone["obstacles"]["collided"]
-    assert not steered["obstacles"]["collided"] and steered["status"] == "ok"
-    assert steered["final_position_error_norm"] < 0.01
+    sc = _crossing()
+    alone = cr.simulate(_crossing(0.0), warn=False)
+    steered = cr.simulate(sc, warn=False)
+    assert alone.summary["obstacles"]["collided"]
+    assert not steered.summary["obstacles"]["collided"] and steered.summary["status"] == "ok"
+    assert steered.summary["final_position_error_norm"] < 0.01
+    # the log shows where it steered: the goal without refuges, a lattice pose for a while
+    # with them, the goal again at the end
+    np.testing.assert_array_equal(
+        alone.avoidance["target"], np.tile(sc.goal[:3], (len(alone.t), 1))
+    )
+    assert alone.summary["obstacles"]["refuge_time"] == 0.0
+    away = np.any(steered.avoidance["target"] != sc.goal[:3], axis=1)
+    assert steered.summary["obstacles"]["refuge_time"] == away.sum() * sc.dt > 0.1
+    np.testing.assert_array_equal(steered.avoidance["target"][-1], sc.goal[:3])
+    step = sc.avoidance.refuge_step
+
+    def on_lattice(p):
+        # 3 × 3 × 5 points round the goal or the start, spacing step
+        for centre in (sc.goal[:3], sc.start[:3]):
+            n = (p - centre) / step
+            if np.allclose(n, np.round(n), atol=1e-9) and np.all(np.abs(n) <= [1, 1, 2]):
+                return True
+        return False
+
+    assert all(on_lattice(p) for p in np.unique(steered.avoidance["target"][away], axis=0))
 
 
 def test_the_refuge_settings_round_trip_through_a_scenario_file(tmp_path):

@@ -25,7 +25,8 @@ def csv_columns(result):
     (drum speed, rad/s), then the cable lengths ``q1..qn``, the commanded tensions
     ``Tcmd1..Tcmdn``; with obstacles, per obstacle ``j``: ``clear_ee_oj``, ``clear_ci_oj``
     (signed clearances [m]), ``active_ee_oj``, ``active_ci_oj`` (1 when that avoidance term
-    acted) and ``setpoint_{x,y,z}_oj`` (the end-effector's temporary set point, NaN if none).
+    acted) and ``setpoint_{x,y,z}_oj`` (the end-effector's temporary set point, NaN if none);
+    then ``target_{x,y,z}``, where the command steered (the goal, or a refuge).
     """
     n = result.tensions.shape[1]
     cols = ["t", *POSE_COLUMNS, *("d" + c for c in POSE_COLUMNS)]
@@ -38,6 +39,8 @@ def csv_columns(result):
         cols.append(f"active_ee_o{j}")
         cols += [f"active_c{i + 1}_o{j}" for i in range(n)]
         cols += [f"setpoint_{c}_o{j}" for c in "xyz"]
+    if m:
+        cols += [f"target_{c}" for c in "xyz"]
     return cols
 
 
@@ -63,6 +66,8 @@ def result_table(result):
             a["cable_active"][:, j],
             a["setpoints"][:, j],
         ]
+    if m:
+        parts.append(a["target"])
     return np.hstack(parts)
 
 

@@ -91,7 +91,9 @@ class Result:
         Obstacle signals, each with ``k`` rows: ``ee_clearance`` (k, m) and ``cable_clearance``
         (k, m, n) signed clearances [m]; ``ee_active`` (k, m) and ``cable_active`` (k, m, n),
         1 where that avoidance term acted; ``setpoints`` (k, m, 3) the end-effector's
-        temporary set points (NaN when inactive). Empty arrays without obstacles.
+        temporary set points (NaN when inactive); ``target`` (k, 3) the position the command
+        steered to: the goal, or the barrier filter's refuge (``refuge_horizon``). Empty
+        arrays without obstacles.
     """
 
     t: np.ndarray
@@ -240,7 +242,8 @@ def simulate(
     logs = Logs(*(a[:m].copy() for a in logs))
     LX, LV, LA, Lq, LT, LTc, Ltau, Lw = (logs.X, logs.Xd, logs.Xdd, logs.q, logs.T, logs.T_cmd,
                                          logs.tau, logs.omega)  # fmt: skip
-    keys = ("ee_clearance", "cable_clearance", "ee_active", "cable_active", "setpoints")
+    keys = ("ee_clearance", "cable_clearance", "ee_active", "cable_active", "setpoints",
+            "target")  # fmt: skip
     avo = {key: getattr(logs, key) for key in keys}
     t = np.arange(m) * sc.dt
     summary = summarize(sc, t, LX, LV, LA, LT, LTc, Ltau, Lw, status)
@@ -298,6 +301,7 @@ def summarize_obstacles(sc, t, avo, avoidance_on):
         "first_collision": what,
         "ee_avoidance_time": float(avo["ee_active"].any(axis=1).sum() * dt),
         "cable_avoidance_time": float(avo["cable_active"].any(axis=(1, 2)).sum() * dt),
+        "refuge_time": float(np.any(avo["target"] != sc.goal[:3], axis=1).sum() * dt),
         "cables_avoiding": (np.flatnonzero(avo["cable_active"].any(axis=(0, 1))) + 1).tolist(),
     }
 

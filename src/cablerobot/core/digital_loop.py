@@ -249,7 +249,8 @@ def run_digital_loop(y0, plant, model_hat, dist, X_goal, K, obstacles, avoid, lo
         if n_obs > 0:
             scene_geometry_into(X, k * dt, plant.anchors, plant.attachments, obstacles, geo_true)
             clearances_into(X, geo_true, obstacles.radius, avoid.ee_radius, ce, cc)
-        record_sample(logs, k, X, Xd, k1[6:12], q, T, Tc, tau_log, betad, residual, work, ce, cc)
+        record_sample(logs, k, X, Xd, k1[6:12], q, T, Tc, tau_log, betad, residual, work, ce, cc,
+                      X_goal)  # fmt: skip
         dlogs.X_est[k] = X_est
         dlogs.Xd_est[k] = Xd_est
         dlogs.command[k] = cmd

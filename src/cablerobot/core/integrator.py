@@ -314,7 +314,7 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
             clearances_of(X, geometry.centers, geometry.dist, obstacles.radius, avoid.ee_radius, ce,
                           cc)  # fmt: skip
         record_row(logs, k % rows, X, Xd, a, cs.q, T, Tc, tau_log, omega, residual,
-                   work.ee_active, work.cable_active, work.setpoints, ce, cc)  # fmt: skip
+                   work.ee_active, work.cable_active, work.setpoints, ce, cc, target)  # fmt: skip
         note_sample(ext, k, T, ce, cc)
         status = sample_stop(loop, n_obs, ce, cc, T)
         if status != STATUS_OK or k == n_steps:

@@ -33,6 +33,7 @@ class Logs(NamedTuple):
     cable_active: np.ndarray  #: (k, m, n) 1.0 where a cable term acted
     setpoints: np.ndarray  #: (k, m, 3) temporary set points (NaN when inactive) [m]
     wrench_residual: np.ndarray  #: (k,) ‖S_Jᵀ T_cmd + w‖ where the wrench was infeasible, else 0
+    target: np.ndarray  #: (k, 3) where the command steered: the goal, or a refuge [m]
 
 
 class RunExtremes(NamedTuple):
@@ -120,7 +121,8 @@ def log_buffers(n_rows, n, m):
                 np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, n)),
                 np.empty((n_rows, n)), np.empty((n_rows, n)), np.empty((n_rows, m)),
                 np.empty((n_rows, m, n)), np.zeros((n_rows, m)), np.zeros((n_rows, m, n)),
-                np.full((n_rows, m, 3), np.nan), np.zeros(n_rows))  # fmt: skip
+                np.full((n_rows, m, 3), np.nan), np.zeros(n_rows),
+                np.empty((n_rows, 3)))  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -131,16 +133,17 @@ def _row_into(log, k, x):
 
 
 @njit(cache=True, inline="always")
-def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, ce, cc):
+def record_sample(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work, ce, cc, target):
     """Write row ``k`` of every log (``ce``, ``cc``: the clearances, shape (m,), (m, n);
-    ``work``: the avoidance law's :class:`~cablerobot.core.avoidance.AvoidWork`)."""
+    ``work``: the avoidance law's :class:`~cablerobot.core.avoidance.AvoidWork`; ``target``:
+    the pose the command steered to)."""
     record_row(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, work.ee_active,
-               work.cable_active, work.setpoints, ce, cc)  # fmt: skip
+               work.cable_active, work.setpoints, ce, cc, target)  # fmt: skip
 
 
 @njit(cache=True, inline="always")
 def record_row(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, ee_active, cable_active,
-               setpoints, ce, cc):  # fmt: skip
+               setpoints, ce, cc, target):  # fmt: skip
     """:func:`record_sample` with the avoidance flags and set points passed as arrays.
 
     Explicit loops and no structure beyond ``logs``: numba's row assignments and the
@@ -156,6 +159,8 @@ def record_row(logs, k, X, Xd, Xdd, q, T, Tc, tau, omega, residual, ee_active, c
     _row_into(logs.tau, k, tau)
     _row_into(logs.omega, k, omega)
     logs.wrench_residual[k] = residual
+    for i in range(3):
+        logs.target[k, i] = target[i]
     m, n = cc.shape
     for j in range(m):
         logs.ee_clearance[k, j] = ce[j]
