@@ -91,9 +91,9 @@ class Result:
         Obstacle signals, each with ``k`` rows: ``ee_clearance`` (k, m) and ``cable_clearance``
         (k, m, n) signed clearances [m]; ``ee_active`` (k, m) and ``cable_active`` (k, m, n),
         1 where that avoidance term acted; ``setpoints`` (k, m, 3) the end-effector's
-        temporary set points (NaN when inactive); ``target`` (k, 3) the position the command
-        steered to: the goal, or the barrier filter's refuge (``refuge_horizon``). Empty
-        arrays without obstacles.
+        temporary set points (NaN when inactive), all with ``m = 0`` columns without
+        obstacles; ``target`` (k, 3) the position the command steered to: the goal (always,
+        without obstacles), or the barrier filter's refuge (``refuge_horizon``).
     """
 
     t: np.ndarray
