@@ -30,6 +30,7 @@ from numba import njit
 from .control import feedback_linearization_into
 from .kinematics import CableState, cable_state_buffers, cable_state_into
 from .linalg import min_of
+from .scene import attachment_points_into
 
 #: control steps between two checks of the goal's sweep clearance
 PLAN_EVERY = 20
@@ -142,15 +143,6 @@ def sweep_clearance(p, tips, anchors, centers, velocities, radius, r_ee, horizon
 
 
 @njit(cache=True, _nrt=False)
-def _tips_into(X, R, attachments, tips):
-    """Attachment points ``x + R b_i`` of the pose ``X`` (rotation ``R``) into ``tips``."""
-    for i in range(attachments.shape[0]):
-        for k in range(3):
-            tips[i, k] = (X[k] + R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1]
-                          + R[k, 2] * attachments[i, 2])  # fmt: skip
-
-
-@njit(cache=True, _nrt=False)
 def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
     """The lattice of ``rw`` around ``X_goal`` and ``X_start``: each pose (the goal's
     orientation), its attachment points, and whether the controller's model holds it with
@@ -161,7 +153,7 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
     for k in range(6):
         zero[k] = 0.0
     cable_state_into(X_goal, zero, model_hat.anchors, model_hat.attachments, cs, False)
-    _tips_into(X_goal, cs.R, model_hat.attachments, rw.goal_tips)
+    attachment_points_into(X_goal, cs.R, model_hat.attachments, rw.goal_tips)
     k_off = offsets.shape[0]
     for c in range(2 * k_off):
         X = rw.poses[c]
@@ -170,7 +162,7 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
         for k in range(3):
             X[k] = (X_goal[k] if c < k_off else X_start[k]) + offsets[c % k_off, k]
         cable_state_into(X, zero, model_hat.anchors, model_hat.attachments, cs, True)
-        _tips_into(X, cs.R, model_hat.attachments, rw.tips[c])
+        attachment_points_into(X, cs.R, model_hat.attachments, rw.tips[c])
         ok, residual = feedback_linearization_into(zero, zero, model_hat, dist, cs.S, cs.P, cs.Pd,
                                                    cs.bias, rw.T, rw.tau, cw)  # fmt: skip
         rw.usable[c] = ok and residual == 0.0 and min_of(rw.T) >= REFUGE_TENSION * floor

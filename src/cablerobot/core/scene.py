@@ -144,6 +144,18 @@ def scene_geometry_into(X, t, anchors, attachments, obstacles, geometry):
 
 
 @njit(cache=True, inline="always")
+def attachment_points_into(X, R, attachments, tips):
+    """The attachment points ``x + R b_i`` of the pose ``X`` (rotation ``R``), world frame [m],
+    into ``tips`` (n, 3)."""
+    for i in range(attachments.shape[0]):
+        for k in range(3):
+            tips[i, k] = (
+                X[k] + R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1]
+                + R[k, 2] * attachments[i, 2]
+            )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
 def scene_geometry_rotated_into(X, R, t, anchors, attachments, obstacles, geometry):
     """:func:`scene_geometry_into` with the pose's rotation matrix ``R`` already computed (the
     hot loop has it from the cable state)."""
@@ -151,12 +163,7 @@ def scene_geometry_rotated_into(X, R, t, anchors, attachments, obstacles, geomet
     tpar, dist = geometry.tpar, geometry.dist
     m = obstacles.radius.shape[0]
     n = anchors.shape[0]
-    for i in range(n):
-        for k in range(3):
-            tips[i, k] = (
-                X[k] + R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1]
-                + R[k, 2] * attachments[i, 2]
-            )  # fmt: skip
+    attachment_points_into(X, R, attachments, tips)
     for j in range(m):
         (centers[j, 0], centers[j, 1], centers[j, 2], velocities[j, 0], velocities[j, 1],
          velocities[j, 2]) = obstacle_motion(obstacles.wp_start, obstacles.wp_times,
