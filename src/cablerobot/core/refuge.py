@@ -30,7 +30,7 @@ from numba import njit
 from .control import feedback_linearization_into
 from .kinematics import CableState, cable_state_buffers, cable_state_into
 from .linalg import min_of
-from .scene import attachment_points_into
+from .scene import attachment_points_into, segment_distance
 
 #: control steps between two checks of the goal's sweep clearance
 PLAN_EVERY = 20
@@ -134,7 +134,7 @@ def sweep_clearance(p, tips, anchors, centers, velocities, radius, r_ee, horizon
         c0 = (centers[j, 0], centers[j, 1], centers[j, 2])
         c1 = (c0[0] + horizon * velocities[j, 0], c0[1] + horizon * velocities[j, 1],
               c0[2] + horizon * velocities[j, 2])  # fmt: skip
-        best = min(best, segment_segment_distance(pe, pe, c0, c1) - radius[j] - r_ee)
+        best = min(best, segment_distance(c0, c1, pe) - radius[j] - r_ee)
         for i in range(anchors.shape[0]):
             a = (anchors[i, 0], anchors[i, 1], anchors[i, 2])
             b = (tips[i, 0], tips[i, 1], tips[i, 2])
