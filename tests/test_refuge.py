@@ -4,7 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import cablerobot as cr
@@ -34,6 +34,8 @@ def _oracle(p0, p1, q0, q1):
 
 @settings(max_examples=300, deadline=None)
 @given(point, point, point, point)
+# nearly parallel, sharing an end: a point picked along the overlap was 6e-8 off
+@example((0.0, 0.0, 0.0), (0.0, 2.0**-24, 1.0), (0.0, 2.0**-24, 0.0), (0.0, 2.0**-24, 1.0))
 def test_the_segment_distance_is_the_least_of_its_candidates(p0, p1, q0, q1):
     d = refuge.segment_segment_distance(p0, p1, q0, q1)
     assert abs(d - _oracle(p0, p1, q0, q1)) <= 1e-9

@@ -95,7 +95,12 @@ def segment_segment_distance(p0, p1, q0, q1):
         else:
             b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
             den = a * e - b * b
-            s = min(max((b * f - c * e) / den, 0.0), 1.0) if den > 1e-12 * a * e else 0.0
+            if not den > 1e-12 * a * e:
+                # (nearly) parallel: the least distance is at an end of one segment (a point
+                # picked along the overlap would be off by the tilt times the length)
+                return min(segment_distance(q0, q1, p0), segment_distance(q0, q1, p1),
+                           segment_distance(p0, p1, q0), segment_distance(p0, p1, q1))  # fmt: skip
+            s = min(max((b * f - c * e) / den, 0.0), 1.0)
             t = (b * s + f) / e
             if t < 0.0:
                 t = 0.0
