@@ -186,7 +186,7 @@ def test_a_refuge_keeps_the_cables_clear_of_an_obstacle_the_filter_alone_lets_st
         # 3 × 3 × 5 points round the goal or the start, spacing step
         for centre in (sc.goal[:3], sc.start[:3]):
             n = (p - centre) / step
-            if np.allclose(n, np.round(n), atol=1e-9) and np.all(np.abs(n) <= [1, 1, 2]):
+            if np.allclose(n, np.round(n), atol=1e-9) and np.all(np.abs(np.round(n)) <= [1, 1, 2]):
                 return True
         return False
 
