@@ -61,3 +61,30 @@ def test_saved_failures_reload_and_reproduce_their_outcome(kind, tmp_path, capsy
         r = cr.simulate(cr.load_scenario(f), warn=False)
         assert r.summary["obstacles"]["collided"] == rows[index]["collided"]
         assert r.summary["final_position_error_norm"] == rows[index]["final_error"]
+
+
+def test_the_anchor_clearance_is_the_least_over_each_obstacles_motion(hard_cases):
+    from cablerobot.core.scene import obstacle_center
+    from cablerobot.obstacles import Obstacle
+
+    robot = cr.load_robot("icasbot")
+    A = robot.anchors
+    # one passing 1 cm (beyond its radius) from anchor 0 at t = 2 s, the rest of the run away
+    a0 = A[0]
+    by = Obstacle.moving(a0 + np.array([-0.4, 0.0, 0.01 + 0.02]), [0.2, 0.0, 0.0], 0.02)
+    assert ch.anchor_clearance((by,), A, 12.0) == pytest.approx(0.01, abs=1e-12)
+    assert ch.anchor_clearance((by,), A, 1.0) == pytest.approx(np.hypot(0.2, 0.03) - 0.02)
+    # oracle: the obstacles' centres sampled every millisecond (core.scene), for drawn cases
+    for case in hard_cases:
+        obs = ch.obstacles_of(case)
+        packed = pack_obstacles(obs)
+        sampled = np.inf
+        for t in np.arange(0.0, 12.0 + 1e-9, 1e-3):
+            for j in range(len(obs)):
+                c, _ = obstacle_center(packed, j, t)
+                sampled = min(sampled, np.linalg.norm(A - c, axis=1).min() - packed.radius[j])
+        got = ch.anchor_clearance(obs, A, 12.0)
+        # 1 ms at ≤ 0.35 m/s: the sampled least lies at most 0.2 mm above the exact
+        assert got - 1e-12 <= sampled <= got + 2e-4
+    row = ch.run_case((hard_cases[0], "guarded"))
+    assert row["anchor_clearance"] == ch.anchor_clearance(ch.obstacles_of(hard_cases[0]), A, 12.0)

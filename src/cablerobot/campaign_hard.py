@@ -18,6 +18,10 @@ position error at most 1 cm above the same run's without obstacles (the load err
 
 Under the barrier filter (``law = "cbf"``) the campaign sets a speed limit (``SPEED_LIMIT``)
 and the refuges' horizon (``REFUGE_HORIZON``, :mod:`cablerobot.core.refuge`).
+
+Each case's row also carries ``anchor_clearance`` (:func:`anchor_clearance`): how near an
+obstacle passes a cable anchor during the run, the one clearance no controller can change. The
+rule above does not use it; it tells the cases where an obstacle flies into an anchor.
 """
 
 from dataclasses import dataclass
@@ -200,14 +204,54 @@ def _valid(index, a, b, obs, sc, base, clear):
     return case if ends_clear(base, objects, a, b, clear) else None
 
 
+def anchor_clearance(obstacles, anchors, duration):
+    """Least clearance of any obstacle to any cable anchor over ``[0, duration]`` [m].
+
+    Every cable from an anchor starts there, whatever the pose: where an obstacle passes an
+    anchor closer than it passes anything else, no motion of the robot keeps that anchor's
+    cables clear by more than this (and the barrier filter leaves a cable's stretch next to its
+    anchor unguarded). It is the one clearance of a case that the controller cannot change.
+
+    Parameters
+    ----------
+    obstacles : sequence of Obstacle
+        Spheres on piecewise-linear paths (at rest before the first waypoint, on at the final
+        velocity after the last).
+    anchors : ndarray, shape (n, 3)
+        Cable anchors, world frame [m].
+    duration : float
+        The run's length [s].
+    """
+    from .core.scene import segment_distance
+
+    anchors = np.asarray(anchors, float)
+    least = np.inf
+    for ob in obstacles:
+        t, pts = np.asarray(ob.times, float), np.asarray(ob.points, float)
+        legs = [(pts[0], pts[0])]  # at rest until the first waypoint
+        for k in range(len(t) - 1):
+            if t[k] >= duration:
+                break
+            s = min(1.0, (duration - t[k]) / (t[k + 1] - t[k]))
+            legs.append((pts[k], pts[k] + s * (pts[k + 1] - pts[k])))
+        if t[-1] < duration:
+            legs.append((pts[-1], pts[-1] + (duration - t[-1]) * np.asarray(ob.velocity, float)))
+        for p, q in legs:
+            for a in anchors:
+                least = min(least, segment_distance(p, q, a) - ob.radius)
+    return float(least)
+
+
 def _row(case, o, free):
     """A hard case's row from its outcome and its obstacle-free twin's."""
+    base = _case_base("guarded")  # the robot and the run's length, whatever the law
     row = {
         "index": case.index,
         "moving": any(
             role != "cable" and (len(t) > 1 or any(v)) for _, t, _, v, role in case.obstacles
         ),
         "obstacles": len(case.obstacles),
+        "anchor_clearance": anchor_clearance(obstacles_of(case), base.robot.anchors, base.duration),
     }
     row.update((k, o[k]) for k in OUTCOME_FIELDS)
     row["free_final_error"] = free["final_error"]
