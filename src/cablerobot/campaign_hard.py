@@ -32,6 +32,7 @@ import numpy as np
 from .batch import simulate_batch
 from .campaign import OUTCOME_FIELDS, _icasbot, ends_clear, run_chunked
 from .core.rotation import rotation_matrix
+from .core.scene import segment_distance
 from .errors import CableRobotError
 from .obstacles import AvoidanceSettings, Obstacle
 from .regulator import LQRSettings
@@ -207,10 +208,10 @@ def _valid(index, a, b, obs, sc, base, clear):
 def anchor_clearance(obstacles, anchors, duration):
     """Least clearance of any obstacle to any cable anchor over ``[0, duration]`` [m].
 
-    Every cable from an anchor starts there, whatever the pose: where an obstacle passes an
-    anchor closer than it passes anything else, no motion of the robot keeps that anchor's
-    cables clear by more than this (and the barrier filter leaves a cable's stretch next to its
-    anchor unguarded). It is the one clearance of a case that the controller cannot change.
+    Every cable from an anchor starts there, whatever the pose: at an obstacle's nearest pass of
+    an anchor no motion of the robot keeps that anchor's cables clearer than this (and the
+    barrier filter leaves a cable's stretch next to its anchor unguarded, ``t_min``). It is the
+    one clearance of a case that the controller cannot change.
 
     Parameters
     ----------
@@ -222,8 +223,6 @@ def anchor_clearance(obstacles, anchors, duration):
     duration : float
         The run's length [s].
     """
-    from .core.scene import segment_distance
-
     anchors = np.asarray(anchors, float)
     least = np.inf
     for ob in obstacles:
