@@ -3,7 +3,7 @@ in the tensions (the give-way's general part, bounded by the floor)."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 
@@ -54,6 +54,7 @@ def _solve(u, W, E, bound, weights, warm=None):
 
 @given(st.integers(0, 10_000), st.integers(0, 2**12 - 1))
 @settings(max_examples=60, deadline=None)
+@example(2334, 0)  # u keeps every row: the optimal cost is 0
 def test_a_warm_start_from_any_set_gives_the_cold_answer(seed, mask):
     # the set of the last call is only a first guess: from any set of rows (bits of mask),
     # the answer is the cold start's, the minimiser of the penalised cost (scipy's, from u,
@@ -69,7 +70,9 @@ def test_a_warm_start_from_any_set_gives_the_cold_answer(seed, mask):
     ref = minimize(_cost, u, args=(u, W, E, bound, weights), method="BFGS",
                    options={"gtol": 1e-10}).x  # fmt: skip
     c, c_ref = _cost(v_warm, u, W, E, bound, weights), _cost(ref, u, W, E, bound, weights)
-    assert c <= c_ref + 1e-9 * c_ref
+    # where u keeps every row the minimum is 0 and the answer is u to the last bit (cost
+    # ~1e-29); the absolute term is round-off, far below any cost a broken row gives
+    assert c <= c_ref + 1e-9 * c_ref + 1e-20
 
 
 def test_the_last_answer_carries_over_to_a_nearby_command():
