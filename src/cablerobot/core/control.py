@@ -169,3 +169,15 @@ def feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, 
     drum_motion_into(S, Xd, v, bias, r, cw.betad, cw.betadd)
     motor_torques_into(T, cw.betadd, cw.betad, r, model_hat.drum_inertia, model_hat.viscous, tau)
     return ok, residual
+
+
+@njit(cache=True, _nrt=False)
+def feedback_linearization_call(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw):
+    """:func:`feedback_linearization_into` compiled as a call, not inlined.
+
+    For call sites off the per-step path (a rare give-way, the refuge lattice set once a run):
+    numba's inlining retypes the inlined body at every site, and nested sites multiply it, so
+    each one costs compile time (tens of seconds for the closed loop). The results are the
+    same, bit for bit; the call costs passing the structures, which matters only per step.
+    """
+    return feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw)

@@ -18,7 +18,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .control import control_work, feedback_linearization_given, feedback_linearization_into
+from .control import (
+    control_work,
+    feedback_linearization_call,
+    feedback_linearization_given,
+)
 from .dynamics import rotational_inertia_into
 from .kinematics import cable_state
 from .linalg import lu_solve_into, min_of, solve_into
@@ -131,7 +135,7 @@ def give_way(X, Xd, u, T_u, tau_u, res_u, model_hat, dist, floor, W, E, bound, w
     P, Pd = euler_rate_matrix(o), euler_rate_matrix_dot(o, od)
     cw = control_work(n)
     # give_way_into reads u's linearization from cw, as the loops leave it there
-    feedback_linearization_into(Xd, u, model_hat, dist, S, P, Pd, bias, T, tau, cw)
+    feedback_linearization_call(Xd, u, model_hat, dist, S, P, Pd, bias, T, tau, cw)
     for i in range(n):
         T[i], tau[i] = T_u[i], tau_u[i]
     changed, ok, residual = give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound,
@@ -314,5 +318,5 @@ def give_way_general_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, we
         v[k] = u[k] + s
     # (with the exact distribution these are T_u + d; solved afresh, the guarded law's
     # commands stay bit for bit those of the record in tests/data)
-    ok, residual = feedback_linearization_into(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw)
+    ok, residual = feedback_linearization_call(Xd, v, model_hat, dist, S, P, Pd, bias, T, tau, cw)
     return True, ok, residual

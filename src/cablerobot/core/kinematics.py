@@ -174,6 +174,14 @@ def cable_state_into(X, Xd, anchors, attachments, cs, with_bias):
         bias[i] = u0 * ldd0 + u1 * ldd1 + u2 * ldd2 + (ld_sq - uld * uld) / qi
 
 
+@njit(cache=True, _nrt=False)
+def cable_state_call(X, Xd, anchors, attachments, cs, with_bias):
+    """:func:`cable_state_into` compiled as a call, not inlined: for call sites off the
+    per-step path, whose compile it keeps small (see
+    :func:`cablerobot.core.control.feedback_linearization_call`)."""
+    cable_state_into(X, Xd, anchors, attachments, cs, with_bias)
+
+
 @njit(cache=True)
 def jacobian(X, anchors, attachments):
     """Jacobian ``S_J = ∂q/∂X`` (Eq. (1)), shape (n, 6).

@@ -78,7 +78,7 @@ ARMIJO = 1e-4
 MAX_HALVINGS = 40
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False)
 def damped_passes_into(A, c, G, s, weights, n_rows, lb, ub, bounded, warm_start, m, pw):
     """Minimise the penalised quadratic
 

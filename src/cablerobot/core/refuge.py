@@ -27,8 +27,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .control import feedback_linearization_into
-from .kinematics import CableState, cable_state_buffers, cable_state_into
+from .control import feedback_linearization_call
+from .kinematics import CableState, cable_state_buffers, cable_state_call
 from .linalg import min_of
 from .scene import attachment_points_into, segment_distance
 
@@ -157,7 +157,7 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
     zero = rw.target  # overwritten by the caller after this
     for k in range(6):
         zero[k] = 0.0
-    cable_state_into(X_goal, zero, model_hat.anchors, model_hat.attachments, cs, False)
+    cable_state_call(X_goal, zero, model_hat.anchors, model_hat.attachments, cs, False)
     attachment_points_into(X_goal, cs.R, model_hat.attachments, rw.goal_tips)
     k_off = offsets.shape[0]
     for c in range(2 * k_off):
@@ -166,9 +166,9 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
             X[k] = X_goal[k]
         for k in range(3):
             X[k] = (X_goal[k] if c < k_off else X_start[k]) + offsets[c % k_off, k]
-        cable_state_into(X, zero, model_hat.anchors, model_hat.attachments, cs, True)
+        cable_state_call(X, zero, model_hat.anchors, model_hat.attachments, cs, True)
         attachment_points_into(X, cs.R, model_hat.attachments, rw.tips[c])
-        ok, residual = feedback_linearization_into(zero, zero, model_hat, dist, cs.S, cs.P, cs.Pd,
+        ok, residual = feedback_linearization_call(zero, zero, model_hat, dist, cs.S, cs.P, cs.Pd,
                                                    cs.bias, rw.T, rw.tau, cw)  # fmt: skip
         rw.usable[c] = ok and residual == 0.0 and min_of(rw.T) >= REFUGE_TENSION * floor
 
