@@ -85,6 +85,14 @@ def test_unknown_case_is_an_error(capsys, tmp_path):
     assert "unknown case" in capsys.readouterr().err
 
 
+def test_an_empty_case_list_is_an_error_not_every_case(capsys, tmp_path):
+    # "--only ''" once meant no filter (every case, a minute of runs): an empty name is a
+    # mistake, refused like any unknown case
+    assert main(["reproduce", "--out", str(tmp_path), "--only", ""]) == 2
+    assert "--only" in capsys.readouterr().err
+    assert not (tmp_path / "reproduce.json").exists()  # no case ran
+
+
 # -- the verdict rules, on the stored full report (tests/data/reproduce.json) ----------------
 
 

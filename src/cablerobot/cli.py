@@ -354,7 +354,7 @@ def _optimized_toml(scenario, reg):
 def _cmd_reproduce(args):
     from .reproduce import REPRODUCED, reproduce
 
-    only = [x.strip() for x in args.only.split(",")] if args.only else None
+    only = None if args.only is None else [x.strip() for x in args.only.split(",")]
     out = _out_dir(args.out, Path("runs") / "reproduce")
     cases = reproduce(out, only=only)
     for c in cases:
