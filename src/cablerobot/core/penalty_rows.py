@@ -125,7 +125,7 @@ def damped_passes_into(A, c, G, s, weights, n_rows, lb, ub, bounded, warm_start,
         The box (read only where ``bounded``).
     bounded, warm_start : bool
     m : int
-        ``c``'s size (a constant where the caller inlines this: fixed loop counts).
+        ``c``'s size.
     pw : PenaltyWork
     """
     y, x, crossed, warm = pw.y, pw.x, pw.crossed, pw.warm
