@@ -127,6 +127,8 @@ def test_the_lattice_is_usable_where_the_model_holds_it_with_twice_the_floor():
         centre = sc.goal if c < rw.offsets.shape[0] else sc.start
         np.testing.assert_allclose(P[:3] - centre[:3], rw.offsets[c % rw.offsets.shape[0]])
         np.testing.assert_array_equal(P[3:], sc.goal[3:])
+        # the choice's cost term kept with the lattice: the pose's distance to the goal
+        assert rw.goal_dist[c] == pytest.approx(np.linalg.norm(P[:3] - sc.goal[:3]), abs=1e-15)
         try:
             T = model.static_tensions(P, sc.model_payload)
         except cr.errors.PoseError:

@@ -47,10 +47,12 @@ class RefugeWork(NamedTuple):
     poses: np.ndarray  #: (2k, 6) the lattice: the goal, then the start, shifted by each offset
     tips: np.ndarray  #: (2k, n, 3) the attachment points at each pose, world frame [m]
     usable: np.ndarray  #: (2k,) bool, the pose is held with every tension ≥ the refuge's
+    goal_dist: np.ndarray  #: (2k,) each pose's distance to the goal [m] (part of its cost)
     chosen: np.ndarray  #: (1,) int64, the refuge steered to (−1: the goal; −2: lattice unset)
     cable: CableState  #: scratch of the lattice's static check
     T: np.ndarray  #: (n,) scratch tensions [N]
     tau: np.ndarray  #: (n,) scratch torques [N·m]
+    zero: np.ndarray  #: (6,) zeros: the lattice's pose rate and acceleration (held statically)
 
 
 @njit(cache=True)
@@ -69,8 +71,9 @@ def refuge_work(n, step):
                 c += 1
     k = 2 * offsets.shape[0]  # around the goal, then around the start
     return RefugeWork(np.zeros(6), offsets, np.zeros((n, 3)), np.zeros((k, 6)),
-                      np.zeros((k, n, 3)), np.zeros(k, np.bool_), np.full(1, -2, np.int64),
-                      cable_state_buffers(n), np.zeros(n), np.zeros(n))  # fmt: skip
+                      np.zeros((k, n, 3)), np.zeros(k, np.bool_), np.zeros(k),
+                      np.full(1, -2, np.int64), cable_state_buffers(n), np.zeros(n), np.zeros(n),
+                      np.zeros(6))  # fmt: skip
 
 
 @njit(cache=True, _nrt=False)
@@ -154,9 +157,7 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
     every tension ≥ ``REFUGE_TENSION · floor``."""
     cs = rw.cable
     offsets = rw.offsets
-    zero = rw.target  # overwritten by the caller after this
-    for k in range(6):
-        zero[k] = 0.0
+    zero = rw.zero
     cable_state_call(X_goal, zero, model_hat.anchors, model_hat.attachments, cs, False)
     attachment_points_into(X_goal, cs.R, model_hat.attachments, rw.goal_tips)
     k_off = offsets.shape[0]
@@ -171,6 +172,8 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
         ok, residual = feedback_linearization_call(zero, zero, model_hat, dist, cs.S, cs.P, cs.Pd,
                                                    cs.bias, rw.T, rw.tau, cw)  # fmt: skip
         rw.usable[c] = ok and residual == 0.0 and min_of(rw.T) >= REFUGE_TENSION * floor
+        e0, e1, e2 = X[0] - X_goal[0], X[1] - X_goal[1], X[2] - X_goal[2]
+        rw.goal_dist[c] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
 
 
 @njit(cache=True, _nrt=False)
@@ -211,10 +214,8 @@ def plan_target(X, X_goal, X_start, model_hat, dist, avoid, geometry, radius, rw
                 if not rw.usable[c]:
                     continue
                 P = rw.poses[c]
-                e0, e1, e2 = P[0] - X_goal[0], P[1] - X_goal[1], P[2] - X_goal[2]
-                cost = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
                 e0, e1, e2 = P[0] - X[0], P[1] - X[1], P[2] - X[2]
-                cost += np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+                cost = rw.goal_dist[c] + np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
                 if cost < best and sweep_clearance(P, rw.tips[c], anchors, centers, vel,
                                                    radius, r_ee, H) >= margin:  # fmt: skip
                     best = cost
