@@ -152,8 +152,8 @@ MUTANTS = (
     Mutant("core/refuge.py", "        best = min(best, segment_distance(c0, c1, pe) - radius[j] - r_ee)",
            "        best = min(best, segment_distance(c0, c1, pe) - radius[j])",
            "sweep clearance: the end-effector sphere left out", T_REF),
-    Mutant("core/refuge.py", "                cost += np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)\n                if cost",
-           "                if cost", "refuge choice: the distance from the present position left out",
+    Mutant("core/refuge.py", "cost = rw.goal_dist[c] + np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)",
+           "cost = rw.goal_dist[c]", "refuge choice: the distance from the present position left out",
            T_REF),
     # integrator
     Mutant("core/step.py", "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + 2.0 * a3[k] + a4[k])",
