@@ -81,8 +81,10 @@ def test_html_renders_in_headless_chromium(report, tmp_path):
 
 
 def test_unknown_case_is_an_error(capsys, tmp_path):
-    assert main(["reproduce", "--out", str(tmp_path), "--only", "sec99"]) == 2
+    out = tmp_path / "report"
+    assert main(["reproduce", "--out", str(out), "--only", "sec99"]) == 2
     assert "unknown case" in capsys.readouterr().err
+    assert not out.exists()  # refused before the output folder (its lock, its file list)
 
 
 def test_an_empty_case_list_is_an_error_not_every_case(capsys, tmp_path):

@@ -43,14 +43,27 @@ CASES = {
 }
 
 
-def reproduce(out, only=None, progress=True):
-    """Run the cases (``only``: keys of :data:`CASES`) and write the report into ``out``."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+def case_keys(only=None):
+    """The keys of :data:`CASES` to run: ``only``'s (None or empty: every case).
+
+    Raises
+    ------
+    ConfigError
+        Naming every key of ``only`` that is not a case (an empty name included).
+    """
     keys = list(CASES) if not only else list(only)
     unknown = [k for k in keys if k not in CASES]
     if unknown:
         raise ConfigError(f"--only: unknown case(s) {unknown}; choose from {list(CASES)}")
+    return keys
+
+
+def reproduce(out, only=None, progress=True):
+    """Run the cases (``only``: keys of :data:`CASES`) and write the report into ``out``
+    (created once the cases are known to exist)."""
+    keys = case_keys(only)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     cases = []
     for i, key in enumerate(keys):
         if progress:
