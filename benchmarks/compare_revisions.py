@@ -4,7 +4,8 @@ Run: ``python benchmarks/compare_revisions.py REV [--rounds N]``. The revision i
 into a temporary git worktree; both trees then run the same measurement in fresh processes,
 alternating round by round so that machine load falls on both alike. Each measurement is the
 median of repeated 10 s runs at 1 ms (after compilation) of the Section 3.1 regulator and of
-the Section 3.2 O1 case with three obstacles and avoidance on; the script prints each tree's
+the Section 3.2 O1 case with three obstacles and avoidance on (the scenario's guarded law, then
+the barrier filter, ``law = "cbf"``); the script prints each tree's
 median over the rounds and the ratio this tree / REV.
 """
 
@@ -20,7 +21,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent.parent
 
 MEASURE = r"""
-import json, statistics, time, warnings
+import dataclasses, json, statistics, time, warnings
 warnings.simplefilter("ignore")
 import cablerobot as cr
 from cablerobot.obstacles import Obstacle
@@ -39,7 +40,9 @@ sc = cr.load_scenario("sec32-ee-o1")
 three = sc.with_changes(obstacles=(*sc.obstacles,
     Obstacle.moving([0.3, 0.0, 0.2], [-0.1, 0.0, 0.0], 0.025),
     Obstacle.path([0.0, 5.0], [[0.0, -0.3, 0.3], [0.0, 0.1, 0.2]], 0.025)))
-print(json.dumps({"plain": med(plain, False), "three_obstacles": med(three, True)}))
+cbf = three.with_changes(avoidance=dataclasses.replace(three.avoidance, law="cbf"))
+print(json.dumps({"plain": med(plain, False), "three_obstacles": med(three, True),
+                  "barrier_filter": med(cbf, True)}))
 """
 
 
@@ -70,7 +73,7 @@ def main(argv=None):
         finally:
             subprocess.run(["git", "-C", str(HERE), "worktree", "remove", "--force", str(wt)],
                            check=False, capture_output=True)  # fmt: skip
-    for key in ("plain", "three_obstacles"):
+    for key in ("plain", "three_obstacles", "barrier_filter"):
         med = {k: statistics.median(r[key] for r in v) for k, v in got.items()}
         a, b = med["this tree"], med[args.rev]
         print(f"{key:16s} this tree {a:6.2f} us/step   {args.rev} {b:6.2f} us/step   "
