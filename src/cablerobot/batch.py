@@ -1,9 +1,9 @@
-"""Run many scenarios of one robot in compiled batches, keeping each run's outcome only.
+"""Run many scenarios of one robot in batches, keeping each run's outcome only.
 
 :func:`simulate_batch` is what campaigns call instead of :func:`~cablerobot.simulation.simulate`
 per case: scenarios that share the robot, the loads, the controller and the timing (and the
-number of obstacles and waypoints) go through :func:`cablerobot.core.batch.run_batch` in one
-call, which reuses one set of logs for all and keeps, per run, what a campaign reports. Each
+number of obstacles and waypoints) go through :func:`cablerobot.core.batch.run_batch`
+together, which reuses one set of logs for all and keeps, per run, what a campaign reports. Each
 outcome equals the one ``simulate`` gives for that scenario alone, bit for bit (tested).
 """
 
@@ -35,7 +35,7 @@ def _packed(sc, avoidance):
 
 
 def _group_key(ci):
-    """Bytes that the inputs of runs that can share one compiled call have in common: every
+    """Bytes that the inputs of runs that can share one batch have in common: every
     input but the obstacles, and the obstacles' shapes (the batch stacks those)."""
     shared = tuple(v for f, v in ci._asdict().items() if f != "obstacles")
     return _signature(shared) + _signature(tuple(np.shape(f) for f in ci.obstacles))
@@ -93,7 +93,7 @@ def simulate_batch(scenarios: Sequence[Scenario], *, avoidance: bool = True) -> 
     scenarios : sequence of Scenario
         Continuous-loop scenarios (no ``digital`` block). Those that share the robot model,
         loads, gains, tension distribution, avoidance settings, timing and the shapes of their
-        obstacles run in one compiled call; any mix is accepted.
+        obstacles run in one batch (each run one compiled call); any mix is accepted.
     avoidance : bool
         As in :func:`~cablerobot.simulation.simulate`.
 

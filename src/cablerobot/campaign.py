@@ -185,7 +185,7 @@ def _row(case, o):
 
 
 def run_cases(args):
-    """Run a chunk ``(cases, law)`` in one compiled batch; returns plain dicts, in order."""
+    """Run a chunk ``(cases, law)`` in one batch; returns plain dicts, in order."""
     cases, law = args
     outcomes = simulate_batch([case_scenario(c, law) for c in cases])
     return [_row(c, o) for c, o in zip(cases, outcomes, strict=True)]

@@ -1,12 +1,12 @@
 """Many closed-loop runs of one robot in one compiled call, keeping only each run's outcome.
 
 A campaign or a sweep runs thousands of short simulations that differ in start, goal and
-obstacles only. :func:`run_batch` integrates them one after another in compiled code
+obstacles only. :func:`run_batch` integrates them one after another, each in one compiled call
 (:func:`cablerobot.core.integrator.run_closed_loop_into`), each run reduced to its
 :class:`~cablerobot.core.logs.RunExtremes` as it goes and logged into one row only, and
-keeps an :class:`Outcomes` row per run, so that a worker pays no Python work per run and
-writes no logs beyond its cache. Each run is the same computation, bit for bit, as
-:func:`cablerobot.core.integrator.run_closed_loop` on that run alone.
+keeps an :class:`Outcomes` row per run, so that a worker writes no logs beyond its cache. Each
+run is the same computation, bit for bit, as :func:`cablerobot.core.integrator.run_closed_loop`
+on that run alone.
 """
 
 from typing import NamedTuple
@@ -72,9 +72,14 @@ def reduce_run(ext, last_pose, k_end, out, b):
     out.collision_cable[b] = ext.collision_cable[0]
 
 
-@njit(cache=True)
 def run_batch(X0s, goals, plant, model_hat, dist, K, obstacles, avoid, loop):
     """Run ``B`` closed loops of one robot and controller; returns their :class:`Outcomes`.
+
+    The loop over the runs is Python's, each run one compiled call with the buffers made
+    here once: compiled as a whole, the batch took its own compilation of tens of seconds
+    (numba optimised the closed loop's module again, linked into it) even where the closed
+    loop was cached, whereas a run's call costs microseconds against its milliseconds of
+    stepping.
 
     Parameters
     ----------
