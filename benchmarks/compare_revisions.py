@@ -5,8 +5,8 @@ into a temporary git worktree; both trees then run the same measurement in fresh
 alternating round by round so that machine load falls on both alike. Each measurement is the
 median of repeated 10 s runs at 1 ms (after compilation) of the Section 3.1 regulator and of
 the Section 3.2 O1 case with three obstacles and avoidance on (the scenario's guarded law, then
-the barrier filter, ``law = "cbf"``); the script prints each tree's
-median over the rounds and the ratio this tree / REV.
+the barrier filter, ``law = "cbf"``); the script prints each tree's median over the rounds and
+the ratio this tree / REV.
 """
 
 import argparse

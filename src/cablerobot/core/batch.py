@@ -1,4 +1,4 @@
-"""Many closed-loop runs of one robot in one compiled call, keeping only each run's outcome.
+"""Many closed-loop runs of one robot, one after another, keeping only each run's outcome.
 
 A campaign or a sweep runs thousands of short simulations that differ in start, goal and
 obstacles only. :func:`run_batch` integrates them one after another, each in one compiled call
@@ -76,10 +76,10 @@ def run_batch(X0s, goals, plant, model_hat, dist, K, obstacles, avoid, loop):
     """Run ``B`` closed loops of one robot and controller; returns their :class:`Outcomes`.
 
     The loop over the runs is Python's, each run one compiled call with the buffers made
-    here once: compiled as a whole, the batch took its own compilation of tens of seconds
-    (numba optimised the closed loop's module again, linked into it) even where the closed
-    loop was cached, whereas a run's call costs microseconds against its milliseconds of
-    stepping.
+    here once. Compiled as a whole, the batch took its own compilation (29.6 s on a slow
+    machine: numba optimised the closed loop's module again, linked into it) even where the
+    closed loop was cached; called from Python, a run costs nothing measurable beyond its
+    stepping (a 1000-run campaign: 17.5 s, against 18.3 s compiled whole).
 
     Parameters
     ----------
