@@ -355,8 +355,7 @@ def _cmd_reproduce(args):
     from .reproduce import REPRODUCED, case_keys, reproduce
 
     only = None if args.only is None else [x.strip() for x in args.only.split(",")]
-    if only is not None:
-        case_keys(only)  # a refused --only leaves no output folder behind
+    case_keys(only)  # checked before the output folder: a refused --only leaves none behind
     out = _out_dir(args.out, Path("runs") / "reproduce")
     cases = reproduce(out, only=only)
     for c in cases:

@@ -171,7 +171,9 @@ def cholesky_solve_into(H, b, x, L):
 def cholesky_solve_sized_into(H, b, x, L, m):
     """:func:`cholesky_solve_into` of the leading ``m × m`` block. Inlined where ``m`` is a
     constant, its loops have fixed trip counts that the compiler unrolls (the same operations
-    in the same order: the same bits)."""
+    in the same order: the same bits); its one other caller, the penalty passes
+    (:func:`cablerobot.core.penalty_rows.damped_passes_into`, a call since its inlining cost
+    compile time), passes ``m`` at run time."""
     big = 0.0
     for i in range(m):
         big = max(big, H[i, i])
