@@ -58,6 +58,7 @@ T_CBF = ("tests/test_avoidance_cbf.py",)
 T_PEN = ("tests/test_penalty_rows.py",)
 T_BOX = ("tests/test_bounded_lsq.py",)
 T_REF = ("tests/test_refuge.py",)
+T_ESC = ("tests/test_escape.py",)
 
 MUTANTS = (
     # rotation
@@ -155,6 +156,14 @@ MUTANTS = (
     Mutant("core/refuge.py", "cost = rw.goal_dist[c] + np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)",
            "cost = rw.goal_dist[c]", "refuge choice: the distance from the present position left out",
            T_REF),
+    Mutant("core/escape.py", "    s = min(tau, horizon)\n", "    s = 0.0 * min(tau, horizon)\n",
+           "predicted way: the obstacles held where they are", T_ESC),
+    Mutant("core/escape.py", "            ew.clear0[j, i] = min(ew.clear0[j, i], margin)",
+           "            ew.clear0[j, i] = ew.clear0[j, i]",
+           "predicted way: a part's clearance now kept, however large (no margin)", T_ESC),
+    Mutant("core/escape.py", "    if speed < STALL_SPEED and held_off:",
+           "    if speed < STALL_SPEED and not held_off:", "stall: counted at the goal, not off it",
+           T_ESC),
     # integrator
     Mutant("core/step.py", "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + 2.0 * a3[k] + a4[k])",
            "Xd[k] = Xd[k] + w * (a1[k] + 2.0 * a2[k] + a3[k] + 2.0 * a4[k])", "RK4: stage weights",

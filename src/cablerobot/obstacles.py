@@ -190,6 +190,11 @@ class AvoidanceSettings:
     refuge_step : float
         Barrier filter only: spacing of the refuge lattice [m] (three points across in x and y,
         five in z, around each of the goal and the start).
+    escape : bool
+        Barrier filter with refuges only (``refuge_horizon > 0``): where the robot rests short
+        of its goal with the way there blocked (a cable pinned on an obstacle, say), steer to
+        a via pose whose ways from here and on to the goal the regulator's predicted motion
+        keeps clear (:mod:`cablerobot.core.escape`).
     """
 
     safety_radius: float
@@ -215,6 +220,7 @@ class AvoidanceSettings:
     refuge_horizon: float = 0.0
     refuge_margin: float = 0.03
     refuge_step: float = 0.15
+    escape: bool = True
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -248,6 +254,9 @@ class AvoidanceSettings:
         set_("refuge_horizon", as_float(self.refuge_horizon, "refuge_horizon", nonnegative=True))
         set_("refuge_margin", as_float(self.refuge_margin, "refuge_margin", nonnegative=True))
         set_("refuge_step", as_float(self.refuge_step, "refuge_step", positive=True))
+        if not isinstance(self.escape, bool | np.bool_):
+            raise ConfigError(f"escape: must be true or false, got {self.escape!r}")
+        set_("escape", bool(self.escape))
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if not isinstance(self.weights, LQRSettings):
@@ -283,6 +292,7 @@ class AvoidanceSettings:
             refuge_horizon=self.refuge_horizon,
             refuge_margin=self.refuge_margin,
             refuge_step=self.refuge_step,
+            escape_on=bool(self.escape),
         )
 
 
@@ -313,4 +323,5 @@ def no_avoidance(ee_radius):
         refuge_horizon=0.0,
         refuge_margin=0.0,
         refuge_step=0.15,
+        escape_on=False,
     )

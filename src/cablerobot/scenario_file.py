@@ -187,7 +187,7 @@ def _avoidance(top):
         "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
         "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
         "barrier_accel_error", "command_smoothing", "observer_time", "observer_band",
-        "speed_limit", "refuge_horizon", "refuge_margin", "refuge_step",
+        "speed_limit", "refuge_horizon", "refuge_margin", "refuge_step", "escape",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -215,6 +215,7 @@ def _avoidance(top):
             refuge_horizon=t.get("refuge_horizon", 0.0),
             refuge_margin=t.get("refuge_margin", 0.03),
             refuge_step=t.get("refuge_step", 0.15),
+            escape=t.boolean("escape", True),
         )
     except ConfigError as exc:
         raise t.wrap(exc) from exc

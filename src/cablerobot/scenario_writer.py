@@ -97,7 +97,8 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
         if a.refuge_horizon > 0.0:
             lines += [f"refuge_horizon = {_num(a.refuge_horizon)}",
                       f"refuge_margin = {_num(a.refuge_margin)}",
-                      f"refuge_step = {_num(a.refuge_step)}"]  # fmt: skip
+                      f"refuge_step = {_num(a.refuge_step)}",
+                      f"escape = {str(a.escape).lower()}"]  # fmt: skip
         barrier = (a.barrier_rate, a.barrier_margin, a.barrier_accel_error, a.observer_time,
                    a.observer_band)  # fmt: skip
         if a.law == "cbf" or barrier != (8.0, 0.005, 1.0, 0.1, 0.05):

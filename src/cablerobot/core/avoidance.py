@@ -68,6 +68,7 @@ class AvoidSettings(NamedTuple):
     refuge_horizon: float  #: barrier filter: H of its refuges' sweep prediction [s] (0: none)
     refuge_margin: float  #: barrier filter: sweep clearance a refuge (and the goal) keeps [m]
     refuge_step: float  #: barrier filter: spacing of the refuge lattice [m]
+    escape_on: bool  #: barrier filter with refuges: escape a stall by a via pose
 
 
 class AvoidWork(NamedTuple):

@@ -33,6 +33,7 @@ from .avoidance import (
 )
 from .control import ControlWork, control_work, feedback_linearization_into
 from .dynamics import DynamicsWork, dynamics_work
+from .escape import EscapeWork, escape_into, escape_work
 from .give_way import GiveWayWork, give_way_general_into, give_way_shortcut_into, give_way_work
 from .kinematics import CableState, cable_state_buffers, cable_state_into
 from .linalg import min_of
@@ -184,6 +185,7 @@ class LoopWork(NamedTuple):
     drum_speed: np.ndarray  #: (n,) drum speeds [rad/s]
     drum_accel: np.ndarray  #: (n,) drum accelerations [rad/s²]
     refuge: RefugeWork  #: the barrier filter's refuges (:mod:`cablerobot.core.refuge`)
+    escape: EscapeWork  #: … and its escapes from a stall (:mod:`cablerobot.core.escape`)
 
 
 @njit(cache=True)
@@ -195,7 +197,7 @@ def loop_work(n, m, refuge_step):
                     plant_work(n), control_work(n), work, give_way_work(n, work.limits.shape[0]),
                     geometry_buffers(m, n), np.empty(m), np.empty((m, n)), np.empty(6),
                     np.empty(n), np.zeros(n), np.zeros(n), np.empty(n), np.empty(n),
-                    np.empty(n), refuge_work(n, refuge_step))  # fmt: skip
+                    np.empty(n), refuge_work(n, refuge_step), escape_work(n, m))  # fmt: skip
 
 
 @njit(cache=True, _nrt=False)
@@ -257,6 +259,8 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
             if refuge_on and (k // ctrl_every) % PLAN_EVERY == 0:
                 plan_target(X, X_goal, X0, model_hat, dist, avoid, geometry, obstacles.radius, rw,
                             cw)  # fmt: skip
+                escape_into(X, Xd, X_goal, K, model_hat, dist, avoid, geometry, obstacles.radius,
+                            rw, lw.escape, cw)  # fmt: skip
             # avoidance_input_into, in parts: the law's call is made only where it acts
             main_signal_into(X, Xd, target, K, work.u, work.u_main, work.ee_active,
                              work.cable_active, work.setpoints)  # fmt: skip

@@ -151,6 +151,18 @@ def sweep_clearance(p, tips, anchors, centers, velocities, radius, r_ee, horizon
 
 
 @njit(cache=True, _nrt=False)
+def holds_statically(X, model_hat, dist, t_low, rw, cw):
+    """Whether the controller's model holds the pose ``X`` at rest with every tension at least
+    ``t_low`` [N] (and within its limits); leaves the pose's cable state in ``rw.cable`` and
+    its tensions in ``rw.T``."""
+    cs, zero = rw.cable, rw.zero
+    cable_state_call(X, zero, model_hat.anchors, model_hat.attachments, cs, True)
+    ok, residual = feedback_linearization_call(zero, zero, model_hat, dist, cs.S, cs.P, cs.Pd,
+                                               cs.bias, rw.T, rw.tau, cw)  # fmt: skip
+    return ok and residual == 0.0 and min_of(rw.T) >= t_low
+
+
+@njit(cache=True, _nrt=False)
 def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
     """The lattice of ``rw`` around ``X_goal`` and ``X_start``: each pose (the goal's
     orientation), its attachment points, and whether the controller's model holds it with
@@ -167,11 +179,8 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
             X[k] = X_goal[k]
         for k in range(3):
             X[k] = (X_goal[k] if c < k_off else X_start[k]) + offsets[c % k_off, k]
-        cable_state_call(X, zero, model_hat.anchors, model_hat.attachments, cs, True)
+        rw.usable[c] = holds_statically(X, model_hat, dist, REFUGE_TENSION * floor, rw, cw)
         attachment_points_into(X, cs.R, model_hat.attachments, rw.tips[c])
-        ok, residual = feedback_linearization_call(zero, zero, model_hat, dist, cs.S, cs.P, cs.Pd,
-                                                   cs.bias, rw.T, rw.tau, cw)  # fmt: skip
-        rw.usable[c] = ok and residual == 0.0 and min_of(rw.T) >= REFUGE_TENSION * floor
         e0, e1, e2 = X[0] - X_goal[0], X[1] - X_goal[1], X[2] - X_goal[2]
         rw.goal_dist[c] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
 

@@ -1,0 +1,136 @@
+"""Escapes of the barrier filter from a stall (core.escape): the predicted way and the via pose."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import cablerobot as cr
+from cablerobot.core import escape, scene
+from cablerobot.obstacles import Obstacle
+
+
+def _base():
+    from cablerobot import campaign_hard as ch
+
+    return ch.base_scenario("cbf")
+
+
+def _way(sc, X, Xd, X_t, obstacles, t=0.0):
+    """``way_clear`` for ``sc``'s model with ``obstacles`` at time ``t``."""
+    sc = sc.with_changes(obstacles=tuple(obstacles))
+    ci = sc.core_inputs(True)
+    geo = scene.scene_geometry(np.asarray(X, float), t, ci.model_hat.anchors,
+                               ci.model_hat.attachments, ci.obstacles)  # fmt: skip
+    ew = escape.escape_work(sc.robot.n_cables, len(obstacles))
+    return escape.way_clear(np.asarray(X, float), np.asarray(Xd, float), np.asarray(X_t, float),
+                            ci.K, ci.model_hat.anchors, ci.model_hat.attachments, geo.centers,
+                            geo.velocities, ci.obstacles.radius, ci.avoid.ee_radius,
+                            ci.avoid.refuge_margin, ci.avoid.refuge_horizon, ew)  # fmt: skip
+
+
+def _closed_loop(K, X, Xd, X_t, t):
+    """The regulator's closed loop ``Ẍ = −K [X − X_t; Ẋ]`` at time ``t`` (scipy's RK45)."""
+    f = lambda _, y: np.concatenate([y[6:], -K @ np.concatenate([y[:6] - X_t, y[6:]])])  # noqa: E731
+    sol = solve_ivp(f, (0.0, t), np.concatenate([X, Xd]), rtol=1e-10, atol=1e-12)
+    return sol.y[:6, -1]
+
+
+START = np.array([0.1, 0.0, 0.45, 0, 0, 0])
+TARGET = np.array([-0.25, 0.0, 0.45, 0, 0, 0])
+
+
+@pytest.mark.parametrize("t", [1.6, 2.2, 2.8])
+def test_an_obstacle_on_the_predicted_way_blocks_it_and_beside_it_not(t):
+    # the way is the regulator's own closed loop (an independent integration here): an obstacle
+    # where the end-effector will be at time t blocks it; the same obstacle 20 cm below that
+    # point (z down: away from the cables, which rise to the anchors) leaves it clear
+    sc = _base()
+    K = sc.core_inputs(True).K
+    on = _closed_loop(K, START, np.zeros(6), TARGET, t)[:3]
+    assert np.linalg.norm(on - START[:3]) > 0.05  # the point is on the way, not at its start
+    assert not _way(sc, START, np.zeros(6), TARGET, [Obstacle.static(on, 0.015)])
+    below = on + np.array([0.0, 0.0, 0.2])
+    assert _way(sc, START, np.zeros(6), TARGET, [Obstacle.static(below, 0.015)])
+
+
+def test_a_moving_obstacle_blocks_the_way_where_it_will_be_not_where_it_is():
+    # the obstacle starts 20 cm below the way's midpoint and rises into it at 0.16 m/s: it
+    # blocks the way by the time the end-effector passes (the static one there did not)
+    sc = _base()
+    K = sc.core_inputs(True).K
+    mid = _closed_loop(K, START, np.zeros(6), TARGET, 1.2)[:3]
+    below = mid + np.array([0.0, 0.0, 0.2])
+    assert not _way(sc, START, np.zeros(6), TARGET,
+                    [Obstacle.moving(below, [0.0, 0.0, -0.16], 0.015)])  # fmt: skip
+    # moving away instead: clear
+    assert _way(sc, START, np.zeros(6), TARGET, [Obstacle.moving(below, [0.0, 0.0, 0.1], 0.015)])
+
+
+def test_a_part_already_near_an_obstacle_may_keep_its_clearance_but_not_come_nearer():
+    # a static obstacle 1.5 cm (clearance) beside the end-effector at the start: a way that
+    # leaves it is clear, one that heads into it is not
+    sc = _base()
+    r_ee = sc.robot.ee_radius
+    side = START[:3] + np.array([0.0, 0.0, r_ee + 0.015 + 0.015])
+    obstacle = [Obstacle.static(side, 0.015)]
+    assert _way(sc, START, np.zeros(6), TARGET, obstacle)
+    into = START.copy()
+    into[2] += 0.2
+    assert not _way(sc, START, np.zeros(6), into, obstacle)
+
+
+def _pinned(escape_on=True):
+    """A hard-campaign case (seed 13, case 8): fleeing the wandering obstacle, the robot
+    presses cable 4 onto the static obstacle beside its sweep and rests there, 35 cm short of
+    its goal, under the barrier filter with refuges alone."""
+    sc = _base()
+    return sc.with_changes(
+        start=[-0.14956, -0.05979, 0.52001, 0, 0, 0], goal=[0.12264, -0.06322, 0.23080, 0, 0, 0],
+        obstacles=(Obstacle.moving([-0.12038, -0.12520, 0.32140], [0.16374, 0.12699, 0.15261],
+                                   0.02244),
+                   Obstacle.static([-0.44664, 0.06587, 0.11010], 0.01708),
+                   Obstacle.path([1.63017, 2.35328, 3.37797],
+                                 [[0.04911, -0.01571, 0.36135], [0.05826, 0.06624, 0.37144],
+                                  [0.05671, -0.02257, 0.55039]], 0.03)),
+        avoidance=dataclasses.replace(sc.avoidance, escape=escape_on),
+    )  # fmt: skip
+
+
+def test_a_robot_pinned_by_a_cable_escapes_by_via_poses_and_reaches_its_goal():
+    held = cr.simulate(_pinned(escape_on=False), warn=False)
+    freed = cr.simulate(_pinned(), warn=False)
+    goal = np.asarray(_pinned().goal[:3])
+    for r in (held, freed):
+        assert r.summary["status"] == "ok"
+        assert not r.summary["obstacles"]["collided"]
+    # without the escape the robot rests far from its goal with a cable at its barrier
+    assert np.linalg.norm(held.X[-1, :3] - goal) > 0.2
+    assert np.abs(held.Xd[-1000:, :3]).max() < 0.01
+    # with it, it ends as near as the unknown load lets the obstacle-free run end (3.3 cm)
+    assert np.linalg.norm(freed.X[-1, :3] - goal) < 0.04
+    # after the refuges' part (the wandering obstacle's first 1.7 s) the run without the
+    # escape steers to the goal alone; the one with it steered to via poses for a while
+    late = held.t > 3.0
+    assert np.all(held.avoidance["target"][late] == goal)
+    away = np.linalg.norm(freed.avoidance["target"][late] - goal, axis=1) > 1e-9
+    assert 0.0 < away.mean() < 0.8
+
+
+def test_the_escape_setting_round_trips_and_a_bad_one_names_its_field(tmp_path):
+    from cablerobot.errors import ConfigError
+    from cablerobot.obstacles import AvoidanceSettings
+    from cablerobot.regulator import LQRSettings
+    from cablerobot.scenario_writer import scenario_toml
+
+    sc = _pinned(escape_on=False).with_changes(name="pinned")
+    path = tmp_path / "pinned.toml"
+    path.write_text(scenario_toml(sc, "icasbot"))
+    assert cr.load_scenario(path).avoidance.escape is False
+    sc_on = _pinned().with_changes(name="pinned")
+    path.write_text(scenario_toml(sc_on, "icasbot"))
+    assert cr.load_scenario(path).avoidance.escape is True
+    with pytest.raises(ConfigError, match="escape"):
+        AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                          law="cbf", escape="yes")  # fmt: skip
