@@ -93,7 +93,8 @@ class Result:
         1 where that avoidance term acted; ``setpoints`` (k, m, 3) the end-effector's
         temporary set points (NaN when inactive), all with ``m = 0`` columns without
         obstacles; ``target`` (k, 3) the position the command steered to: the goal (always,
-        without obstacles), or the barrier filter's refuge (``refuge_horizon``).
+        without obstacles), the barrier filter's refuge (``refuge_horizon``) or an escape's
+        via pose (``escape``).
     """
 
     t: np.ndarray
