@@ -50,7 +50,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .refuge import REFUGE_TENSION, holds_statically
+from .refuge import REFUGE_TENSION, holds_statically, lattice_offsets
 from .rotation import _rotation_entries
 from .scene import attachment_points_into, segment_distance
 
@@ -98,20 +98,11 @@ class EscapeWork(NamedTuple):
 def escape_work(n, m):
     """An :class:`EscapeWork` for ``n`` cables and ``m`` obstacles: a 5 × 5 × 5 lattice of
     spacing ``ESCAPE_STEP`` round the present position, the position itself left out."""
-    offsets = np.zeros((124, 3))
-    c = 0
-    for ix in range(-2, 3):
-        for iy in range(-2, 3):
-            for iz in range(-2, 3):
-                if ix == 0 and iy == 0 and iz == 0:
-                    continue
-                offsets[c, 0] = ix * ESCAPE_STEP
-                offsets[c, 1] = iy * ESCAPE_STEP
-                offsets[c, 2] = iz * ESCAPE_STEP
-                c += 1
+    offsets = lattice_offsets(2, 2, 2, ESCAPE_STEP)
+    k = offsets.shape[0]
     return EscapeWork(np.zeros((2, 6)), np.zeros(1, np.int64), np.zeros(1, np.int64),
-                      np.zeros(1, np.int64), np.zeros(1, np.int64), offsets, np.zeros(124),
-                      np.zeros(124), np.zeros(124, np.bool_), np.zeros(6), np.zeros((m, n + 1)),
+                      np.zeros(1, np.int64), np.zeros(1, np.int64), offsets, np.zeros(k),
+                      np.zeros(k), np.zeros(k, np.bool_), np.zeros(6), np.zeros((m, n + 1)),
                       np.zeros(6), np.zeros(6), np.zeros((3, 3)), np.zeros((n, 3)),
                       np.zeros(6))  # fmt: skip
 

@@ -56,19 +56,27 @@ class RefugeWork(NamedTuple):
 
 
 @njit(cache=True)
-def refuge_work(n, step):
-    """A :class:`RefugeWork` for ``n`` cables, its lattice of spacing ``step`` [m]: three
-    points across in x and y, five in z (where a crossing obstacle is passed above or below),
-    the goal itself left out."""
-    offsets = np.zeros((44, 3))
+def lattice_offsets(hx, hy, hz, step):
+    """The offsets ``(ix, iy, iz) · step`` of a lattice, ``|ix| ≤ hx``, ``|iy| ≤ hy``,
+    ``|iz| ≤ hz``, its centre left out: shape ((2hx+1)(2hy+1)(2hz+1) − 1, 3) [m]."""
+    offsets = np.zeros(((2 * hx + 1) * (2 * hy + 1) * (2 * hz + 1) - 1, 3))
     c = 0
-    for ix in range(-1, 2):
-        for iy in range(-1, 2):
-            for iz in range(-2, 3):
+    for ix in range(-hx, hx + 1):
+        for iy in range(-hy, hy + 1):
+            for iz in range(-hz, hz + 1):
                 if ix == 0 and iy == 0 and iz == 0:
                     continue
                 offsets[c, 0], offsets[c, 1], offsets[c, 2] = ix * step, iy * step, iz * step
                 c += 1
+    return offsets
+
+
+@njit(cache=True)
+def refuge_work(n, step):
+    """A :class:`RefugeWork` for ``n`` cables, its lattice of spacing ``step`` [m]: three
+    points across in x and y, five in z (where a crossing obstacle is passed above or below),
+    the goal itself left out."""
+    offsets = lattice_offsets(1, 1, 2, step)
     k = 2 * offsets.shape[0]  # around the goal, then around the start
     return RefugeWork(np.zeros(6), offsets, np.zeros((n, 3)), np.zeros((k, 6)),
                       np.zeros((k, n, 3)), np.zeros(k, np.bool_), np.zeros(k),
