@@ -41,8 +41,11 @@ guarantee: the barrier filter still keeps every clearance on the way.
 Cost: a way predicted in full takes about 60 µs (ICaSbot, three obstacles), a choice about
 1 ms where a chain is found quickly and at most ``MAX_WAY_CHECKS`` ways (about 35 ms) where
 none is, all within one control step of the simulated loop. A real-time controller would make
-the choice beside its loop and steer on when it is ready; the checks while no robot stalls
-cost a speed test every ``PLAN_EVERY`` control steps.
+the choice beside its loop and steer on when it is ready. While the robot moves, a check costs
+a speed test every ``PLAN_EVERY`` control steps; while it rests more than ``STALL_DISTANCE``
+off its goal with the way there clear (an unknown load's steady offset, 3.3 cm in the hard
+campaign), one way is predicted every ``STALL_CHECKS`` checks: about 0.3 µs per control step
+averaged.
 """
 
 from typing import NamedTuple
