@@ -94,7 +94,6 @@ class EscapeWork(NamedTuple):
     Xdp: np.ndarray  #: (6,) the predicted pose rate
     R: np.ndarray  #: (3, 3) the predicted rotation
     tips: np.ndarray  #: (n, 3) the predicted attachment points, world frame [m]
-    zero: np.ndarray  #: (6,) zeros: a via pose's rate (a way from rest)
 
 
 @njit(cache=True)
@@ -106,8 +105,8 @@ def escape_work(n, m):
     return EscapeWork(np.zeros((2, 6)), np.zeros(1, np.int64), np.zeros(1, np.int64),
                       np.zeros(1, np.int64), np.zeros(1, np.int64), offsets, np.zeros(k),
                       np.zeros(k), np.zeros(k, np.bool_), np.zeros(6), np.zeros((m, n + 1)),
-                      np.zeros(6), np.zeros(6), np.zeros((3, 3)), np.zeros((n, 3)),
-                      np.zeros(6))  # fmt: skip
+                      np.zeros(6), np.zeros(6), np.zeros((3, 3)),
+                      np.zeros((n, 3)))  # fmt: skip
 
 
 @njit(cache=True, _nrt=False)
@@ -224,13 +223,19 @@ def _via_costs(base, X_goal, offsets, cost):
 
 
 @njit(cache=True, _nrt=False)
-def _usable_via(W, base, offset, X_goal, model_hat, dist, avoid, geometry, radius, rw, ew, cw):
-    """``W`` ← ``base`` shifted by ``offset`` (the goal's orientation); whether the model holds
-    it statically (every tension ≥ ``REFUGE_TENSION`` floors) and it keeps the margin."""
+def _shifted_pose(W, base, offset, X_goal):
+    """``W`` ← the position ``base + offset`` with the goal's orientation."""
     for k in range(6):
         W[k] = X_goal[k]
     for k in range(3):
         W[k] = base[k] + offset[k]
+
+
+@njit(cache=True, _nrt=False)
+def _usable_via(W, base, offset, X_goal, model_hat, dist, avoid, geometry, radius, rw, ew, cw):
+    """``W`` ← ``base`` shifted by ``offset`` (the goal's orientation); whether the model holds
+    it statically (every tension ≥ ``REFUGE_TENSION`` floors) and it keeps the margin."""
+    _shifted_pose(W, base, offset, X_goal)
     if not holds_statically(W, model_hat, dist, REFUGE_TENSION * avoid.tension_floor, rw, cw):
         return False
     _part_clearances(W, 0.0, model_hat.anchors, model_hat.attachments, geometry.centers,
@@ -270,7 +275,7 @@ def _choose_chain(X, Xd, X_goal, K, model_hat, dist, avoid, geometry, radius, rw
         if not _way(X, Xd, W, K, model_hat, avoid, geometry, radius, ew):
             continue
         ew.reach[c] = True
-        if _way(W, ew.zero, X_goal, K, model_hat, avoid, geometry, radius, ew):
+        if _way(W, rw.zero, X_goal, K, model_hat, avoid, geometry, radius, ew):
             for k in range(6):
                 ew.chain[0, k] = W[k]
             ew.n_via[0] = 1
@@ -285,7 +290,7 @@ def _choose_chain(X, Xd, X_goal, K, model_hat, dist, avoid, geometry, radius, rw
         c = _pop_cheapest(cost)
         if c < 0:
             break
-        _usable_via(V, X, off[c], X_goal, model_hat, dist, avoid, geometry, radius, rw, ew, cw)
+        _shifted_pose(V, X, off[c], X_goal)  # usable: the first round checked it
         _via_costs(V, X_goal, off, ew.cost2)
         while ew.checks[0] < MAX_WAY_CHECKS:
             d = _pop_cheapest(ew.cost2)
@@ -294,9 +299,9 @@ def _choose_chain(X, Xd, X_goal, K, model_hat, dist, avoid, geometry, radius, rw
             if not _usable_via(W, V, off[d], X_goal, model_hat, dist, avoid, geometry, radius, rw,
                                ew, cw):  # fmt: skip
                 continue
-            if not _way(V, ew.zero, W, K, model_hat, avoid, geometry, radius, ew):
+            if not _way(V, rw.zero, W, K, model_hat, avoid, geometry, radius, ew):
                 continue
-            if _way(W, ew.zero, X_goal, K, model_hat, avoid, geometry, radius, ew):
+            if _way(W, rw.zero, X_goal, K, model_hat, avoid, geometry, radius, ew):
                 for k in range(6):
                     ew.chain[1, k] = W[k]
                 ew.n_via[0] = 2

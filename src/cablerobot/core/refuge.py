@@ -52,7 +52,7 @@ class RefugeWork(NamedTuple):
     cable: CableState  #: scratch of the lattice's static check
     T: np.ndarray  #: (n,) scratch tensions [N]
     tau: np.ndarray  #: (n,) scratch torques [N·m]
-    zero: np.ndarray  #: (6,) zeros: the lattice's pose rate and acceleration (held statically)
+    zero: np.ndarray  #: (6,) zeros: a static pose's rate (the lattice's, an escape's way from rest)
 
 
 @njit(cache=True)
