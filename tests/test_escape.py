@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import cablerobot as cr
-from cablerobot.core import escape, scene
+from cablerobot.core import escape, predicted_way, scene
 from cablerobot.obstacles import Obstacle
 
 
@@ -23,11 +23,13 @@ def _way(sc, X, Xd, X_t, obstacles, t=0.0):
     ci = sc.core_inputs(True)
     geo = scene.scene_geometry(np.asarray(X, float), t, ci.model_hat.anchors,
                                ci.model_hat.attachments, ci.obstacles)  # fmt: skip
-    ew = escape.escape_work(sc.robot.n_cables, len(obstacles))
-    return escape.way_clear(np.asarray(X, float), np.asarray(Xd, float), np.asarray(X_t, float),
-                            ci.K, ci.model_hat.anchors, ci.model_hat.attachments, geo.centers,
-                            geo.velocities, ci.obstacles.radius, ci.avoid.ee_radius,
-                            ci.avoid.refuge_margin, ci.avoid.refuge_horizon, ew)  # fmt: skip
+    ww = predicted_way.way_work(sc.robot.n_cables, len(obstacles))
+    return predicted_way.way_clear(np.asarray(X, float), np.asarray(Xd, float),
+                                   np.asarray(X_t, float), ci.K, ci.model_hat.anchors,
+                                   ci.model_hat.attachments, geo.centers, geo.velocities,
+                                   ci.obstacles.radius, ci.avoid.ee_radius,
+                                   ci.avoid.refuge_margin, ci.avoid.refuge_horizon,
+                                   ww)  # fmt: skip
 
 
 def _closed_loop(K, X, Xd, X_t, t):
@@ -134,3 +136,59 @@ def test_the_escape_setting_round_trips_and_a_bad_one_names_its_field(tmp_path):
     with pytest.raises(ConfigError, match="escape"):
         AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
                           law="cbf", escape="yes")  # fmt: skip
+
+
+def test_a_choice_is_spread_over_control_steps_one_way_each_and_its_chain_is_clear():
+    # from the pinned robot's rest (the run without the escape), a choice begun at the stall
+    # predicts one way per control step; the chain it ends with is held statically and every
+    # way along it (from the stall, via by via, on to the goal) is clear, each recomputed here
+    # from scratch buffers of its own
+    from cablerobot.core.control import control_work
+    from cablerobot.core.refuge import REFUGE_TENSION, holds_statically, refuge_work
+
+    sc = _pinned()
+    held = cr.simulate(_pinned(escape_on=False), warn=False)
+    X, Xd = held.X[-1].copy(), held.Xd[-1].copy()
+    ci = sc.core_inputs(True)
+    geo = scene.scene_geometry(X, held.t[-1], ci.model_hat.anchors, ci.model_hat.attachments,
+                               ci.obstacles)  # fmt: skip
+    goal = np.asarray(sc.goal, float)
+    n, m = sc.robot.n_cables, len(sc.obstacles)
+    rw, ew, cw = refuge_work(n, ci.avoid.refuge_step), escape.escape_work(n, m), control_work(n)
+    rw.chosen[0] = -1  # no refuge kept
+    args = (X, Xd, goal, ci.K, ci.model_hat, ci.dist, ci.avoid, geo, ci.obstacles.radius, rw, ew,
+            cw)  # fmt: skip
+    for _ in range(escape.STALL_CHECKS - 1):
+        escape.escape_into(*args)
+        assert ew.phase[0] == escape.SEARCH_IDLE
+    escape.escape_into(*args)  # the stall: its way to the goal is blocked, a choice begins
+    assert ew.phase[0] == escape.SEARCH_ONE and ew.checks[0] == 0
+    steps = 0
+    while ew.phase[0] != escape.SEARCH_IDLE:
+        before = int(ew.checks[0])
+        escape.escape_search_into(goal, ci.K, ci.model_hat, ci.dist, ci.avoid,
+                                  ci.obstacles.radius, rw, ew, cw)  # fmt: skip
+        assert int(ew.checks[0]) - before <= escape.WAYS_PER_STEP
+        steps += 1
+        assert steps <= escape.MAX_WAY_CHECKS + 1
+    assert steps > 5  # spread out: the choice takes more than a few ways
+    n_via = int(ew.n_via[0])
+    assert n_via in (1, 2)
+    assert np.array_equal(rw.target, ew.chain[0])
+    vias = [ew.chain[k].copy() for k in range(n_via)]
+    floor = REFUGE_TENSION * ci.avoid.tension_floor
+    for via in vias:
+        assert holds_statically(via, ci.model_hat, ci.dist, floor, refuge_work(n, 0.05),
+                                control_work(n))  # fmt: skip
+
+    def way(a, ad, b):
+        return predicted_way.way_clear(a, ad, b, ci.K, ci.model_hat.anchors,
+                                       ci.model_hat.attachments, geo.centers, geo.velocities,
+                                       ci.obstacles.radius, ci.avoid.ee_radius,
+                                       ci.avoid.refuge_margin, ci.avoid.refuge_horizon,
+                                       predicted_way.way_work(n, m))  # fmt: skip
+
+    legs = [(X, Xd), *[(v, np.zeros(6)) for v in vias]]
+    for (a, ad), b in zip(legs, [*vias, goal], strict=True):
+        assert way(a, ad, b)
+    assert not way(X, Xd, goal)  # the goal itself was blocked from the stall

@@ -1,0 +1,102 @@
+"""Cost of the barrier filter's escape: a whole choice of via poses, and its share per step.
+
+Run: ``python benchmarks/bench_escape.py``. The case is the hard campaign's seed 13, case 8:
+under the filter with refuges alone the robot rests with a cable pinned on a static obstacle,
+35 cm short of its goal. From that rest (the last state of the run without the escape) a
+choice is begun as at a stall and carried on one control step's share at a time
+(:func:`cablerobot.core.escape.escape_search_into`), all from compiled loops: the median time
+of the whole choice, of its first ``k`` steps for every ``k`` (a step's cost is the difference
+of two of these, so that no Python call is timed), and of one way predicted in full.
+"""
+
+import dataclasses
+import statistics
+import time
+
+import numpy as np
+from numba import njit
+
+import cablerobot as cr
+from cablerobot import campaign_hard as ch
+from cablerobot.core import escape, predicted_way, scene
+from cablerobot.core.control import control_work
+from cablerobot.core.refuge import refuge_work
+
+
+@njit(cache=True)
+def _choice(X, Xd, goal, K, model, dist, avoid, geo, radius, rw, ew, cw, k_max, reps):
+    """Begin a choice at the stall ``reps`` times and carry each on for at most ``k_max``
+    steps; returns the steps of the last."""
+    steps = 0
+    for _ in range(reps):
+        ew.phase[0] = escape.SEARCH_IDLE
+        ew.n_via[0] = 0
+        ew.stalled[0] = escape.STALL_CHECKS - 1
+        escape.escape_into(X, Xd, goal, K, model, dist, avoid, geo, radius, rw, ew, cw)
+        steps = 0
+        while ew.phase[0] != escape.SEARCH_IDLE and steps < k_max:
+            escape.escape_search_into(goal, K, model, dist, avoid, radius, rw, ew, cw)
+            steps += 1
+    return steps
+
+
+@njit(cache=True)
+def _ways(X, Xd, X_t, K, anchors, attachments, centers, velocities, radius, r_ee, margin, horizon,
+          ww, reps):  # fmt: skip
+    """``way_clear`` ``reps`` times; whether the way was clear."""
+    ok = True
+    for _ in range(reps):
+        ok = predicted_way.way_clear(X, Xd, X_t, K, anchors, attachments, centers, velocities,
+                                     radius, r_ee, margin, horizon, ww)  # fmt: skip
+    return ok
+
+
+def median_time(f, repeats=9):
+    f()
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+def main():
+    case = ch.draw_cases(9, seed=13)[8]
+    sc = ch.case_scenario(case, "cbf")
+    held = cr.simulate(
+        sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, escape=False)), warn=False
+    )
+    X, Xd = held.X[-1].copy(), held.Xd[-1].copy()
+    ci = sc.core_inputs(True)
+    geo = scene.scene_geometry(X, held.t[-1], ci.model_hat.anchors, ci.model_hat.attachments,
+                               ci.obstacles)  # fmt: skip
+    goal = np.asarray(sc.goal, float)
+    n, m = sc.robot.n_cables, len(sc.obstacles)
+    rw, ew, cw = refuge_work(n, ci.avoid.refuge_step), escape.escape_work(n, m), control_work(n)
+    rw.chosen[0] = -1
+    args = (X, Xd, goal, ci.K, ci.model_hat, ci.dist, ci.avoid, geo, ci.obstacles.radius, rw, ew,
+            cw)  # fmt: skip
+    reps = 20
+    steps = _choice(*args, 10**6, 1)
+    print(f"rest {np.linalg.norm(X[:3] - goal[:3]):.3f} m off the goal; the choice: {steps} "
+          f"control steps, {int(ew.checks[0])} ways, {int(ew.n_via[0])} via poses")  # fmt: skip
+    t_all = median_time(lambda: _choice(*args, 10**6, reps)) / reps
+    t_k = [median_time(lambda k=k: _choice(*args, k, reps)) / reps for k in range(steps + 1)]
+    per_step = np.diff(t_k)
+    print(f"whole choice {1e3 * t_all:.2f} ms; per control step: median "
+          f"{1e6 * np.median(per_step):.0f} us, largest {1e6 * per_step.max():.0f} us "
+          f"(step {int(np.argmax(per_step)) + 1}); the check that begins it "
+          f"{1e6 * t_k[0]:.0f} us")  # fmt: skip
+    ww = predicted_way.way_work(n, m)
+    via = ew.chain[0].copy()
+    way_args = (X, Xd, via, ci.K, ci.model_hat.anchors, ci.model_hat.attachments, geo.centers,
+                geo.velocities, ci.obstacles.radius, ci.avoid.ee_radius, ci.avoid.refuge_margin,
+                ci.avoid.refuge_horizon, ww)  # fmt: skip
+    assert _ways(*way_args, 1), "the way to the first via is clear"
+    print(f"one way predicted in full (to the first via, clear): "
+          f"{1e6 * median_time(lambda: _ways(*way_args, 200)) / 200:.0f} us")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
