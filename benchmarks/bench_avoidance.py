@@ -101,15 +101,20 @@ def median_run(scenario, avoidance, repeats=15):
     return statistics.median(times)
 
 
-def main():
+def three_obstacles():
+    """The Section 3.2 O1 case with two more obstacles (one moving, one on a waypoint path)."""
     sc = cr.load_scenario("sec32-ee-o1")
-    three = sc.with_changes(
+    return sc.with_changes(
         obstacles=(
             *sc.obstacles,
             Obstacle.moving([0.3, 0.0, 0.2], [-0.1, 0.0, 0.0], 0.025),
             Obstacle.path([0.0, 5.0], [[0.0, -0.3, 0.3], [0.0, 0.1, 0.2]], 0.025),
         )
     )
+
+
+def main():
+    three = three_obstacles()
     plain = cr.load_scenario("sec31-qz50")
     t_plain = median_run(plain, False)
     t_off = median_run(three, False)

@@ -5,8 +5,8 @@ under the filter with refuges alone the robot rests with a cable pinned on a sta
 35 cm short of its goal. From that rest (the last state of the run without the escape) a
 choice is begun as at a stall and carried on one control step's share at a time
 (:func:`cablerobot.core.escape.escape_search_into`), all from compiled loops: the median time
-of the whole choice, of its first ``k`` steps for every ``k`` (a step's cost is the difference
-of two of these, so that no Python call is timed), and of one way predicted in full.
+of the whole choice, of each of its steps alone (repeated from the state the steps before it
+left), and of one way predicted in full.
 """
 
 import dataclasses
@@ -51,6 +51,33 @@ def _ways(X, Xd, X_t, K, anchors, attachments, centers, velocities, radius, r_ee
     return ok
 
 
+@njit(cache=True)
+def _copy_state(src, dst):
+    """The fields of an ``EscapeWork`` that a step of a choice changes, ``src`` into ``dst``."""
+    for a, b in ((src.cost, dst.cost), (src.cost2, dst.cost2), (src.W, dst.W)):
+        for c in range(a.shape[0]):
+            b[c] = a[c]
+    for c in range(src.reach.shape[0]):
+        dst.reach[c] = src.reach[c]
+    for r in range(2):
+        for k in range(6):
+            dst.chain[r, k] = src.chain[r, k]
+    for a, b in ((src.n_via, dst.n_via), (src.leg, dst.leg), (src.stalled, dst.stalled),
+                 (src.checks, dst.checks), (src.phase, dst.phase),
+                 (src.first, dst.first)):  # fmt: skip
+        b[0] = a[0]
+    dst.pending[0] = src.pending[0]
+
+
+@njit(cache=True)
+def _one_step(goal, K, model, dist, avoid, radius, rw, ew, cw, saved, reps, step):
+    """``reps`` times: ``ew`` set back to ``saved``, then (if ``step``) one step of the choice."""
+    for _ in range(reps):
+        _copy_state(saved, ew)
+        if step:
+            escape.escape_search_into(goal, K, model, dist, avoid, radius, rw, ew, cw)
+
+
 def median_time(f, repeats=9):
     f()
     ts = []
@@ -82,12 +109,22 @@ def main():
     print(f"rest {np.linalg.norm(X[:3] - goal[:3]):.3f} m off the goal; the choice: {steps} "
           f"control steps, {int(ew.checks[0])} ways, {int(ew.n_via[0])} via poses")  # fmt: skip
     t_all = median_time(lambda: _choice(*args, 10**6, reps)) / reps
-    t_k = [median_time(lambda k=k: _choice(*args, k, reps)) / reps for k in range(steps + 1)]
-    per_step = np.diff(t_k)
+    # each step alone, from the state the steps before it left (set back before every repeat;
+    # the setting back timed alone and taken off)
+    saved = escape.escape_work(n, m)
+    step_args = (goal, ci.K, ci.model_hat, ci.dist, ci.avoid, ci.obstacles.radius, rw, ew, cw,
+                 saved)  # fmt: skip
+    per_step = []
+    for k in range(steps):
+        _choice(*args, k, 1)
+        _copy_state(ew, saved)
+        t_on = median_time(lambda: _one_step(*step_args, 200, True))
+        t_off = median_time(lambda: _one_step(*step_args, 200, False))
+        per_step.append((t_on - t_off) / 200)
+    per_step = np.array(per_step)
     print(f"whole choice {1e3 * t_all:.2f} ms; per control step: median "
           f"{1e6 * np.median(per_step):.0f} us, largest {1e6 * per_step.max():.0f} us "
-          f"(step {int(np.argmax(per_step)) + 1}); the check that begins it "
-          f"{1e6 * t_k[0]:.0f} us")  # fmt: skip
+          f"(step {int(np.argmax(per_step)) + 1})")  # fmt: skip
     ww = predicted_way.way_work(n, m)
     via = ew.chain[0].copy()
     way_args = (X, Xd, via, ci.K, ci.model_hat.anchors, ci.model_hat.attachments, geo.centers,

@@ -33,13 +33,15 @@ robot to the goal's height, which presses the cable onto the obstacle again; a s
 carries it across at the via's height.
 
 **A choice is spread over control steps** (:func:`escape_search_into`, called at every control
-step): each step predicts at most ``WAYS_PER_STEP`` way of the search, after the static checks of
-the candidates it passes over, so that a step's cost stays bounded (a way is about 60 µs,
-ICaSbot, three obstacles) however long the search. The search works on the state and the
-obstacles as they were at the stall (a robot at rest: the via poses and their ways are those a
-choice made at that instant would find, in the same order); the robot keeps steering to its
-goal meanwhile. A choice takes as many control steps as it predicts ways: about 40 where a chain
-is found quickly (40 ms at 1 kHz), at most ``MAX_WAY_CHECKS``.
+step): each step predicts at most ``WAYS_PER_STEP`` way of the search and checks at most
+``CANDIDATES_PER_STEP`` candidates statically, so that a step's cost stays bounded (a way is
+about 60 µs, ICaSbot, three obstacles; a static check about 2 µs) however long the search. The
+search works on the state and the obstacles as they were at the stall (a robot at rest: the
+via poses and their ways are those a choice made at that instant would find, in the same
+order); the robot keeps steering to its goal meanwhile. A choice takes about as many control
+steps as it predicts ways: about 40 where a chain is found quickly (40 ms at 1 kHz), at most
+``MAX_WAY_CHECKS`` and one more per ``CANDIDATES_PER_STEP`` candidates that fail their static
+check.
 
 Cost per control step: while the robot moves, a speed test every ``PLAN_EVERY`` control steps;
 while it rests more than ``STALL_DISTANCE`` off its goal with the way there clear (an unknown
@@ -70,6 +72,8 @@ ESCAPE_STEP = 0.05
 MAX_WAY_CHECKS = 600
 #: ways of a choice predicted at most in one control step
 WAYS_PER_STEP = 1
+#: candidate via poses a control step checks statically at most (each about 2 µs)
+CANDIDATES_PER_STEP = 8
 #: phases of a choice (``EscapeWork.phase``)
 SEARCH_IDLE = 0
 SEARCH_ONE = 1  # single via poses round the stall
@@ -196,12 +200,13 @@ def _start_search(X, Xd, X_goal, geometry, ew):
 
 @njit(cache=True, _nrt=False)
 def _search_one_way(X_goal, K, model_hat, dist, avoid, radius, rw, ew, cw):
-    """Carry the choice on to its next predicted way (the static checks of the candidates met
-    before it included); returns 1 where a chain is found, −1 where the search has ended
-    without one, 0 where it goes on."""
+    """Carry the choice on to its next predicted way, or through ``CANDIDATES_PER_STEP``
+    candidates that fail their static check; returns 1 where a chain is found, −1 where the
+    search has ended without one, 0 where it goes on."""
     Xs, Xds = ew.start[0], ew.start[1]
     off, W, V = ew.offsets, ew.W, ew.chain[0]
     C, Vo = ew.centers, ew.velocities
+    examined = 0
     while True:
         if ew.pending[0]:
             # W's way in is clear: its way on to the goal decides (even past the budget, as
@@ -231,8 +236,11 @@ def _search_one_way(X_goal, K, model_hat, dist, avoid, radius, rw, ew, cw):
                 ew.phase[0] = SEARCH_TWO
                 ew.first[0] = -1
                 continue
+            examined += 1
             if not _usable_via(W, Xs, off[c], X_goal, model_hat, dist, avoid, radius, rw, ew,
                                cw):  # fmt: skip
+                if examined >= CANDIDATES_PER_STEP:
+                    return 0
                 continue
             if _way(Xs, Xds, W, K, model_hat, avoid, C, Vo, radius, ew):
                 ew.reach[c] = True
@@ -249,7 +257,10 @@ def _search_one_way(X_goal, K, model_hat, dist, avoid, radius, rw, ew, cw):
         if d < 0:
             ew.first[0] = -1
             continue
+        examined += 1
         if not _usable_via(W, V, off[d], X_goal, model_hat, dist, avoid, radius, rw, ew, cw):
+            if examined >= CANDIDATES_PER_STEP:
+                return 0
             continue
         if _way(V, rw.zero, W, K, model_hat, avoid, C, Vo, radius, ew):
             ew.pending[0] = True
@@ -259,9 +270,9 @@ def _search_one_way(X_goal, K, model_hat, dist, avoid, radius, rw, ew, cw):
 @njit(cache=True, _nrt=False)
 def escape_search_into(X_goal, K, model_hat, dist, avoid, radius, rw, ew, cw):
     """A control step's share of a choice in progress (none: returns at once): at most
-    ``WAYS_PER_STEP`` ways. Where it ends with a chain, ``rw.target`` becomes its first via;
-    where it ends without one, the next choice waits ``RETRY_CHECKS`` checks. Arguments as in
-    :func:`escape_into`."""
+    ``WAYS_PER_STEP`` ways, and ``CANDIDATES_PER_STEP`` static checks before each. Where it
+    ends with a chain, ``rw.target`` becomes its first via; where it ends without one, the next
+    choice waits ``RETRY_CHECKS`` checks. Arguments as in :func:`escape_into`."""
     if ew.phase[0] == SEARCH_IDLE:
         return
     for _ in range(WAYS_PER_STEP):

@@ -33,7 +33,7 @@ from .avoidance import (
 )
 from .control import ControlWork, control_work, feedback_linearization_into
 from .dynamics import DynamicsWork, dynamics_work
-from .escape import EscapeWork, escape_into, escape_search_into, escape_work
+from .escape import SEARCH_IDLE, EscapeWork, escape_into, escape_search_into, escape_work
 from .give_way import GiveWayWork, give_way_general_into, give_way_shortcut_into, give_way_work
 from .kinematics import CableState, cable_state_buffers, cable_state_into
 from .linalg import min_of
@@ -261,7 +261,7 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
                             cw)  # fmt: skip
                 escape_into(X, Xd, X_goal, K, model_hat, dist, avoid, geometry, obstacles.radius,
                             rw, lw.escape, cw)  # fmt: skip
-            if refuge_on:
+            if refuge_on and lw.escape.phase[0] != SEARCH_IDLE:
                 # a choice of via poses in progress: one way of it per control step (before the
                 # command: its static checks use the control scratch)
                 escape_search_into(X_goal, K, model_hat, dist, avoid, obstacles.radius, rw,

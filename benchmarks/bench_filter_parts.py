@@ -1,0 +1,154 @@
+"""Where the barrier filter's control step spends its time, part by part.
+
+Run: ``python benchmarks/bench_filter_parts.py``. The states of ``bench_avoidance``'s
+three-obstacle run under the barrier filter (``law = "cbf"``, 10 000 steps of 1 ms) are
+replayed through the control step's parts, each stage adding one part to the one before:
+
+0. the cable state and the scene's geometry (what monitoring the obstacles needs);
+1. the main signal (Eq. (5)) and the test whether an obstacle is near;
+2. the filter's nominal command: the guarded law's signals without their guard;
+3. its barrier rows and the speed row;
+4. the acceleration-error estimate's shift of the command and rows;
+5. the feedback linearization of the command (Eq. (6));
+6. the test whether it breaks a row or the floor;
+7. the give-way where it does (the QP; its shortcut, or its general part).
+
+and, for reference, stage 0 with the plain regulator's control (the main signal and its
+feedback linearization). Each stage is a compiled loop over all the states (no plant, no log),
+timed as the median of rounds in which the stages alternate; a part's cost is the difference of
+two stages. The loop's own per-step figures are ``bench_avoidance``'s.
+"""
+
+import dataclasses
+import statistics
+import time
+
+import numpy as np
+from bench_avoidance import three_obstacles
+from numba import njit
+
+import cablerobot as cr
+from cablerobot.core import integrator
+from cablerobot.core.accel_observer import compensate_into, nearest_distance
+from cablerobot.core.avoidance import any_near, main_signal_into, must_give_way
+from cablerobot.core.avoidance_cbf import barrier_rows_into, speed_row_into
+from cablerobot.core.avoidance_guarded import guarded_input_into
+from cablerobot.core.avoidance_threat import ramp
+from cablerobot.core.control import feedback_linearization_into
+from cablerobot.core.give_way import give_way_general_into, give_way_shortcut_into
+from cablerobot.core.kinematics import cable_state_into
+from cablerobot.core.scene import scene_geometry_rotated_into
+
+STAGES = ("cable state and geometry", "main signal, near test", "nominal: guarded signals",
+          "barrier and speed rows", "acceleration-error shift", "feedback linearization",
+          "row and floor test", "give-way QP")  # fmt: skip
+#: the reference stage: geometry and the plain regulator's control
+PLAIN = len(STAGES)
+
+
+@njit(cache=True, _nrt=False)
+def _replay(Xs, Xds, dt, X0, model, dist, goal, K, obstacles, avoid, lw, stage, counts):
+    """The control step's parts up to ``stage`` at every state; ``counts``: states near an
+    obstacle, give-ways, rows written."""
+    cs, work, gw, geometry, cw = lw.cable, lw.avoid, lw.give_way, lw.geometry, lw.control
+    Tc, tau = lw.tension_cmd, lw.torque_cmd
+    n = model.anchors.shape[0]
+    acc = 0.0
+    for k in range(Xs.shape[0]):
+        X, Xd = Xs[k], Xds[k]
+        cable_state_into(X, Xd, model.anchors, model.attachments, cs, True)
+        scene_geometry_rotated_into(X, cs.R, k * dt, model.anchors, model.attachments, obstacles,
+                                    geometry)  # fmt: skip
+        if stage >= 1:  # and PLAIN
+            main_signal_into(X, Xd, goal, K, work.u, work.u_main, work.ee_active,
+                             work.cable_active, work.setpoints)  # fmt: skip
+        near = 1 <= stage < PLAIN and any_near(X, geometry.centers, geometry.dist, avoid)
+        n_bound = 0
+        if stage >= 2 and near:
+            # avoidance.avoidance_terms_into's barrier-filter branch, in its parts
+            counts[0] += 1
+            V1 = (X0[0] - X[0], X0[1] - X[1], X0[2] - X[2])
+            V1f = (X[0] - goal[0], X[1] - goal[1], X[2] - goal[2])
+            d_ie = np.sqrt(V1[0] ** 2 + V1[1] ** 2 + V1[2] ** 2)
+            ta0, ta1, ta2 = -X[0], -X[1], -X[2]
+            for i in range(n):
+                ta0 += model.anchors[i, 0] / n
+                ta1 += model.anchors[i, 1] / n
+                ta2 += model.anchors[i, 2] / n
+            for c in range(6):
+                work.u[c] = 0.0
+            n_bound = guarded_input_into(X, Xd, goal, V1, V1f, (ta0, ta1, ta2), d_ie,
+                                         model.anchors, obstacles, avoid, geometry, work,
+                                         False)  # fmt: skip
+            if stage >= 3:
+                n_bound = barrier_rows_into(X, Xd, cs.R, cs.P, cs.Pd, model.anchors,
+                                            obstacles.radius, geometry, avoid, work.limits,
+                                            work.bounds, work.weights, n_bound)  # fmt: skip
+                n_bound = speed_row_into(Xd, avoid, work.limits, work.bounds, work.weights,
+                                         n_bound)  # fmt: skip
+            if stage >= 4 and avoid.observer_time > 0.0:
+                d = nearest_distance(X, geometry.centers, geometry.dist, avoid.ee_on,
+                                     avoid.cables_on)  # fmt: skip
+                w = ramp(avoid.safety_radius - d, 0.0, avoid.observer_band)
+                if w > 0.0:
+                    compensate_into(work.u, work.limits, work.bounds, n_bound, work.accel_error,
+                                    w)  # fmt: skip
+            counts[2] += n_bound
+        if stage >= 5:  # and PLAIN
+            feedback_linearization_into(Xd, work.u, model, dist, cs.S, cs.P, cs.Pd, cs.bias, Tc,
+                                        tau, cw)  # fmt: skip
+        give = 6 <= stage < PLAIN and must_give_way(avoid, near, Tc, work, n_bound)
+        if give and stage >= 7:
+            counts[1] += 1
+            if not give_way_shortcut_into(work.u, Tc, model, dist, avoid.tension_floor,
+                                          work.metric, work.limits, work.bounds, work.weights,
+                                          n_bound, Xd, cs.S, cs.P, cs.bias, gw, cw, Tc,
+                                          tau):  # fmt: skip
+                give_way_general_into(work.u, Tc, 0.0, model, dist, avoid.tension_floor,
+                                      work.metric, work.limits, work.bounds, work.weights,
+                                      n_bound, Xd, cs.S, cs.P, cs.Pd, cs.bias, gw, cw, Tc,
+                                      tau)  # fmt: skip
+        acc += Tc[0]
+    return acc
+
+
+def main():
+    three = three_obstacles()
+    sc = three.with_changes(avoidance=dataclasses.replace(three.avoidance, law="cbf"))
+    res = cr.simulate(sc, warn=False)
+    Xs, Xds = np.ascontiguousarray(res.X), np.ascontiguousarray(res.Xd)
+    ci = sc.core_inputs(True)
+    lw = integrator.loop_work(sc.robot.n_cables, len(sc.obstacles), ci.avoid.refuge_step)
+    n = Xs.shape[0]
+    print(f"{n} states of the barrier filter's run; us per state, median of 21 rounds "
+          "(the stages alternating)")  # fmt: skip
+    counts = np.zeros(3, np.int64)
+    runs = []
+    for stage in [*range(len(STAGES)), PLAIN]:
+        args = (Xs, Xds, sc.dt, sc.start, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
+                ci.avoid, lw, stage, counts)  # fmt: skip
+        _replay(*args)  # compile or load the cache
+        runs.append(args)
+    times = [[] for _ in runs]
+    for _ in range(21):
+        for args, ts in zip(runs, times, strict=True):
+            counts[:] = 0
+            t0 = time.perf_counter()
+            _replay(*args)
+            ts.append(1e6 * (time.perf_counter() - t0) / n)
+    med = [statistics.median(ts) for ts in times]
+    for stage, name in enumerate(STAGES):
+        part = "" if stage == 0 else f" ({med[stage] - med[stage - 1]:+.2f})"
+        print(f"{stage} {name}: {med[stage]:.2f}{part}")
+    t_filter, t_plain = med[len(STAGES) - 1], med[PLAIN]
+    print(f"geometry and the plain regulator's control: {t_plain:.2f}; the filter's control "
+          f"adds {t_filter - t_plain:.2f}")  # fmt: skip
+    args = runs[len(STAGES) - 1]
+    counts[:] = 0
+    _replay(*args)
+    print(f"near an obstacle at {counts[0] / n:.0%} of the states, giving way at "
+          f"{counts[1] / n:.0%}, {counts[2] / max(counts[0], 1):.1f} rows each")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
