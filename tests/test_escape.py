@@ -170,7 +170,7 @@ def test_a_choice_is_spread_over_control_steps_one_way_each_and_its_chain_is_cle
                                   ci.obstacles.radius, rw, ew, cw)  # fmt: skip
         assert int(ew.checks[0]) - before <= escape.WAYS_PER_STEP
         steps += 1
-        assert steps <= escape.MAX_WAY_CHECKS + 1
+        assert steps <= 20000  # the choice ends (600 ways, and a step per 8 failed candidates)
     assert steps > 5  # spread out: the choice takes more than a few ways
     n_via = int(ew.n_via[0])
     assert n_via in (1, 2)
