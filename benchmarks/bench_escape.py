@@ -78,6 +78,18 @@ def _one_step(goal, K, model, dist, avoid, radius, rw, ew, cw, saved, reps, step
             escape.escape_search_into(goal, K, model, dist, avoid, radius, rw, ew, cw)
 
 
+@njit(cache=True)
+def _static_checks(X, goal, model, dist, avoid, radius, rw, ew, cw, reps):
+    """Every lattice candidate round ``X`` checked statically, ``reps`` times; how many pass."""
+    usable = 0
+    for _ in range(reps):
+        usable = 0
+        for c in range(ew.offsets.shape[0]):
+            usable += escape._usable_via(ew.W, X, ew.offsets[c], goal, model, dist, avoid, radius,
+                                         rw, ew, cw)  # fmt: skip
+    return usable
+
+
 def median_time(f, repeats=9):
     f()
     ts = []
@@ -130,6 +142,13 @@ def main():
     way_args = (X, Xd, via, ci.K, ci.model_hat.anchors, ci.model_hat.attachments, geo.centers,
                 geo.velocities, ci.obstacles.radius, ci.avoid.ee_radius, ci.avoid.refuge_margin,
                 ci.avoid.refuge_horizon, ww)  # fmt: skip
+    check_args = (X, goal, ci.model_hat, ci.dist, ci.avoid, ci.obstacles.radius, rw, ew, cw)
+    k = ew.offsets.shape[0]
+    usable = _static_checks(*check_args, 1)
+    t_check = median_time(lambda: _static_checks(*check_args, 20)) / (20 * k)
+    print(f"a candidate's static check (held with twice the floor, the margin kept): "
+          f"{1e6 * t_check:.2f} us ({usable} of the {k} candidates round the rest "
+          "pass)")  # fmt: skip
     assert _ways(*way_args, 1), "the way to the first via is clear"
     print(f"one way predicted in full (to the first via, clear): "
           f"{1e6 * median_time(lambda: _ways(*way_args, 200)) / 200:.0f} us")  # fmt: skip

@@ -35,7 +35,7 @@ carries it across at the via's height.
 **A choice is spread over control steps** (:func:`escape_search_into`, called at every control
 step): each step predicts at most ``WAYS_PER_STEP`` way of the search and checks at most
 ``CANDIDATES_PER_STEP`` candidates statically, so that a step's cost stays bounded (a way is
-about 60 µs, ICaSbot, three obstacles; a static check about 2 µs) however long the search. The
+about 60 µs, ICaSbot, three obstacles; a static check about 1 µs) however long the search. The
 search works on the state and the obstacles as they were at the stall (a robot at rest: the
 via poses and their ways are those a choice made at that instant would find, in the same
 order); the robot keeps steering to its goal meanwhile. A choice takes about as many control
@@ -72,7 +72,7 @@ ESCAPE_STEP = 0.05
 MAX_WAY_CHECKS = 600
 #: ways of a choice predicted at most in one control step
 WAYS_PER_STEP = 1
-#: candidate via poses a control step checks statically at most (each about 2 µs)
+#: candidate via poses a control step checks statically at most (each about 1 µs)
 CANDIDATES_PER_STEP = 8
 #: phases of a choice (``EscapeWork.phase``)
 SEARCH_IDLE = 0
