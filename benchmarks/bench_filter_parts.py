@@ -30,12 +30,21 @@ from numba import njit
 import cablerobot as cr
 from cablerobot.core import integrator
 from cablerobot.core.accel_observer import compensate_into, nearest_distance
-from cablerobot.core.avoidance import any_near, main_signal_into, must_give_way
+from cablerobot.core.avoidance import (
+    any_near,
+    avoidance_terms_into,
+    main_signal_into,
+    must_give_way,
+)
 from cablerobot.core.avoidance_cbf import barrier_rows_into, speed_row_into
 from cablerobot.core.avoidance_guarded import guarded_input_into
 from cablerobot.core.avoidance_threat import ramp
 from cablerobot.core.control import feedback_linearization_into
-from cablerobot.core.give_way import give_way_general_into, give_way_shortcut_into
+from cablerobot.core.give_way import (
+    PENALTY_WEIGHT,
+    give_way_general_into,
+    give_way_shortcut_into,
+)
 from cablerobot.core.kinematics import cable_state_into
 from cablerobot.core.scene import scene_geometry_rotated_into
 
@@ -46,13 +55,77 @@ STAGES = ("cable state and geometry", "main signal, near test", "nominal: guarde
 PLAIN = len(STAGES)
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def _terms_in_parts(X, Xd, X0, goal, model, obstacles, avoid, geometry, cs, work, stage):
+    """:func:`cablerobot.core.avoidance.avoidance_terms_into`'s barrier-filter branch, its
+    parts up to ``stage`` (2: the nominal, 3: the rows, 4: the shift, all of it); returns
+    ``n_bound``. :func:`_check_parts` holds it to the function itself."""
+    n = model.anchors.shape[0]
+    V1 = (X0[0] - X[0], X0[1] - X[1], X0[2] - X[2])
+    V1f = (X[0] - goal[0], X[1] - goal[1], X[2] - goal[2])
+    d_ie = np.sqrt(V1[0] ** 2 + V1[1] ** 2 + V1[2] ** 2)
+    ta0, ta1, ta2 = -X[0], -X[1], -X[2]
+    for i in range(n):
+        ta0 += model.anchors[i, 0] / n
+        ta1 += model.anchors[i, 1] / n
+        ta2 += model.anchors[i, 2] / n
+    for c in range(6):
+        work.u[c] = 0.0
+    n_bound = guarded_input_into(X, Xd, goal, V1, V1f, (ta0, ta1, ta2), d_ie, model.anchors,
+                                 obstacles, avoid, geometry, work, False)  # fmt: skip
+    for q in range(n_bound):
+        work.weights[q] = PENALTY_WEIGHT  # a barrier row may have been here at the last state
+    if stage >= 3:
+        n_bound = barrier_rows_into(X, Xd, cs.R, cs.P, cs.Pd, model.anchors, obstacles.radius,
+                                    geometry, avoid, work.limits, work.bounds, work.weights,
+                                    n_bound)  # fmt: skip
+        n_bound = speed_row_into(Xd, avoid, work.limits, work.bounds, work.weights, n_bound)
+    if stage >= 4 and avoid.observer_time > 0.0:
+        d = nearest_distance(X, geometry.centers, geometry.dist, avoid.ee_on, avoid.cables_on)
+        w = ramp(avoid.safety_radius - d, 0.0, avoid.observer_band)
+        if w > 0.0:
+            compensate_into(work.u, work.limits, work.bounds, n_bound, work.accel_error, w)
+    return n_bound
+
+
+@njit(cache=True, _nrt=False)
+def _check_parts(Xs, Xds, dt, X0, model, goal, K, obstacles, avoid, lw, mine):
+    """Whether :func:`_terms_in_parts` (all of it, into the buffers ``mine``) writes the same
+    command and rows as ``avoidance_terms_into`` at every state near an obstacle, bit for bit."""
+    cs, work, geometry = lw.cable, lw.avoid, lw.geometry
+    for k in range(Xs.shape[0]):
+        X, Xd = Xs[k], Xds[k]
+        cable_state_into(X, Xd, model.anchors, model.attachments, cs, True)
+        scene_geometry_rotated_into(X, cs.R, k * dt, model.anchors, model.attachments, obstacles,
+                                    geometry)  # fmt: skip
+        if not any_near(X, geometry.centers, geometry.dist, avoid):
+            continue
+        for w in (work, mine):
+            main_signal_into(X, Xd, goal, K, w.u, w.u_main, w.ee_active, w.cable_active,
+                             w.setpoints)  # fmt: skip
+        n_ref = avoidance_terms_into(X, Xd, X0, goal, model.anchors, obstacles, avoid, geometry,
+                                     cs.R, cs.P, cs.Pd, work)  # fmt: skip
+        n_mine = _terms_in_parts(X, Xd, X0, goal, model, obstacles, avoid, geometry, cs, mine, 4)
+        if n_mine != n_ref:
+            return False
+        for c in range(6):
+            if mine.u[c] != work.u[c]:
+                return False
+        for q in range(n_ref):
+            if mine.bounds[q] != work.bounds[q] or mine.weights[q] != work.weights[q]:
+                return False
+            for c in range(6):
+                if mine.limits[q, c] != work.limits[q, c]:
+                    return False
+    return True
+
+
 @njit(cache=True, _nrt=False)
 def _replay(Xs, Xds, dt, X0, model, dist, goal, K, obstacles, avoid, lw, stage, counts):
     """The control step's parts up to ``stage`` at every state; ``counts``: states near an
     obstacle, give-ways, rows written."""
     cs, work, gw, geometry, cw = lw.cable, lw.avoid, lw.give_way, lw.geometry, lw.control
     Tc, tau = lw.tension_cmd, lw.torque_cmd
-    n = model.anchors.shape[0]
     acc = 0.0
     for k in range(Xs.shape[0]):
         X, Xd = Xs[k], Xds[k]
@@ -65,34 +138,9 @@ def _replay(Xs, Xds, dt, X0, model, dist, goal, K, obstacles, avoid, lw, stage, 
         near = 1 <= stage < PLAIN and any_near(X, geometry.centers, geometry.dist, avoid)
         n_bound = 0
         if stage >= 2 and near:
-            # avoidance.avoidance_terms_into's barrier-filter branch, in its parts
             counts[0] += 1
-            V1 = (X0[0] - X[0], X0[1] - X[1], X0[2] - X[2])
-            V1f = (X[0] - goal[0], X[1] - goal[1], X[2] - goal[2])
-            d_ie = np.sqrt(V1[0] ** 2 + V1[1] ** 2 + V1[2] ** 2)
-            ta0, ta1, ta2 = -X[0], -X[1], -X[2]
-            for i in range(n):
-                ta0 += model.anchors[i, 0] / n
-                ta1 += model.anchors[i, 1] / n
-                ta2 += model.anchors[i, 2] / n
-            for c in range(6):
-                work.u[c] = 0.0
-            n_bound = guarded_input_into(X, Xd, goal, V1, V1f, (ta0, ta1, ta2), d_ie,
-                                         model.anchors, obstacles, avoid, geometry, work,
-                                         False)  # fmt: skip
-            if stage >= 3:
-                n_bound = barrier_rows_into(X, Xd, cs.R, cs.P, cs.Pd, model.anchors,
-                                            obstacles.radius, geometry, avoid, work.limits,
-                                            work.bounds, work.weights, n_bound)  # fmt: skip
-                n_bound = speed_row_into(Xd, avoid, work.limits, work.bounds, work.weights,
-                                         n_bound)  # fmt: skip
-            if stage >= 4 and avoid.observer_time > 0.0:
-                d = nearest_distance(X, geometry.centers, geometry.dist, avoid.ee_on,
-                                     avoid.cables_on)  # fmt: skip
-                w = ramp(avoid.safety_radius - d, 0.0, avoid.observer_band)
-                if w > 0.0:
-                    compensate_into(work.u, work.limits, work.bounds, n_bound, work.accel_error,
-                                    w)  # fmt: skip
+            n_bound = _terms_in_parts(X, Xd, X0, goal, model, obstacles, avoid, geometry, cs,
+                                      work, stage)  # fmt: skip
             counts[2] += n_bound
         if stage >= 5:  # and PLAIN
             feedback_linearization_into(Xd, work.u, model, dist, cs.S, cs.P, cs.Pd, cs.bias, Tc,
@@ -120,6 +168,9 @@ def main():
     ci = sc.core_inputs(True)
     lw = integrator.loop_work(sc.robot.n_cables, len(sc.obstacles), ci.avoid.refuge_step)
     n = Xs.shape[0]
+    mine = integrator.loop_work(sc.robot.n_cables, len(sc.obstacles), ci.avoid.refuge_step).avoid
+    assert _check_parts(Xs, Xds, sc.dt, sc.start, ci.model_hat, sc.goal, ci.K, ci.obstacles,
+                        ci.avoid, lw, mine), "the parts replayed are the filter's own"  # fmt: skip
     print(f"{n} states of the barrier filter's run; us per state, median of 21 rounds "
           "(the stages alternating)")  # fmt: skip
     counts = np.zeros(3, np.int64)
