@@ -88,3 +88,31 @@ def test_the_anchor_clearance_is_the_least_over_each_obstacles_motion(hard_cases
         assert got - 1e-12 <= sampled <= got + 2e-4
     row = ch.run_case((hard_cases[0], "guarded"))
     assert row["anchor_clearance"] == ch.anchor_clearance(ch.obstacles_of(hard_cases[0]), A, 12.0)
+
+
+def test_a_collision_where_an_obstacle_covers_an_anchor_is_named(hard_cases, monkeypatch, capsys):
+    from cablerobot.campaign import summarize_campaign
+
+    robot = cr.load_robot("icasbot")
+    a0 = robot.anchors[0]
+    out = np.array([a0[0], a0[1], 0.0]) / np.hypot(a0[0], a0[1])  # away from the frame's axis
+    # a third obstacle flying in the anchors' plane, from outside the frame, through anchor 0
+    # (at t = 1.5 s), where every cable from that anchor starts, whatever the pose
+    through = (0.02, (0.0,), (tuple(a0 + 0.3 * out),), tuple(-0.2 * out), "wander")
+    case = ch.HardCase(0, hard_cases[0].start, hard_cases[0].goal,
+                       (*hard_cases[0].obstacles[:2], through))  # fmt: skip
+    row = ch.run_case((case, "cbf"))
+    assert row["collided"] and row["anchor_clearance"] == pytest.approx(-0.02, abs=1e-12)
+    s = summarize_campaign([row, {**row, "index": 1, "anchor_clearance": 0.001}])
+    assert s["collisions"] == 2 and s["anchor_collisions"] == 1
+    assert s["failures"][0]["anchor_clearance"] == row["anchor_clearance"]
+    monkeypatch.setattr(ch, "draw_cases", lambda n, seed: [case])
+    assert (
+        main(["campaign", "--kind", "hard", "--law", "cbf", "--runs", "1", "--workers", "1"]) == 0
+    )
+    text = capsys.readouterr().out
+    assert "1 collisions (1 where an obstacle reaches over a cable anchor)" in text
+    assert "reaches over a cable anchor by 20.0 mm: no pose avoids it" in text
+    # the standard campaign's rows carry no anchor clearance: no count, no note
+    plain = {k: v for k, v in row.items() if k != "anchor_clearance"}
+    assert "anchor_collisions" not in summarize_campaign([plain])

@@ -365,6 +365,12 @@ def _cmd_reproduce(args):
     return 0
 
 
+def _anchor_note(summary):
+    """The campaign line's count of collisions where an obstacle covers a cable anchor."""
+    k = summary.get("anchor_collisions", 0)
+    return f" ({k} where an obstacle reaches over a cable anchor)" if k else ""
+
+
 def _cmd_campaign(args):
     from . import campaign, campaign_hard
     from .scenario_writer import scenario_toml
@@ -381,7 +387,8 @@ def _cmd_campaign(args):
     bound = "the obstacle-free run's + 1 cm" if args.kind == "hard" else "1 cm"
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
-        f"{s['collisions']} collisions, {s['runs'] - s['successes'] - s['collisions']} final "
+        f"{s['collisions']} collisions{_anchor_note(s)}, "
+        f"{s['runs'] - s['successes'] - s['collisions']} final "
         f"errors above {bound}, {s['slack_runs']} run{'' if s['slack_runs'] == 1 else 's'} "
         "with a slack cable; run status: "
         + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items()))
@@ -389,6 +396,9 @@ def _cmd_campaign(args):
     for f in s["failures"]:
         what = "moving" if f["moving"] else "static"
         why = f["first_collision"] or f"final error {f['final_error']:.3f} m"
+        if f["first_collision"] and f.get("anchor_clearance", 1.0) <= 0.0:
+            why += (f" (its obstacle reaches over a cable anchor by "
+                    f"{-1e3 * f['anchor_clearance']:.1f} mm: no pose avoids it)")  # fmt: skip
         print(f"  case {f['index']:4d} ({what}): {why}")
         if failures_dir is not None:
             row = rows[f["index"]]
