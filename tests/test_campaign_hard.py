@@ -91,7 +91,7 @@ def test_the_anchor_clearance_is_the_least_over_each_obstacles_motion(hard_cases
 
 
 def test_a_collision_where_an_obstacle_covers_an_anchor_is_named(hard_cases, monkeypatch, capsys):
-    from cablerobot.campaign import summarize_campaign
+    from cablerobot import campaign
 
     robot = cr.load_robot("icasbot")
     a0 = robot.anchors[0]
@@ -103,7 +103,7 @@ def test_a_collision_where_an_obstacle_covers_an_anchor_is_named(hard_cases, mon
                        (*hard_cases[0].obstacles[:2], through))  # fmt: skip
     row = ch.run_case((case, "cbf"))
     assert row["collided"] and row["anchor_clearance"] == pytest.approx(-0.02, abs=1e-12)
-    s = summarize_campaign([row, {**row, "index": 1, "anchor_clearance": 0.001}])
+    s = ch.summarize_campaign([row, {**row, "index": 1, "anchor_clearance": 0.001}])
     assert s["collisions"] == 2 and s["anchor_collisions"] == 1
     assert s["failures"][0]["anchor_clearance"] == row["anchor_clearance"]
     monkeypatch.setattr(ch, "draw_cases", lambda n, seed: [case])
@@ -113,6 +113,5 @@ def test_a_collision_where_an_obstacle_covers_an_anchor_is_named(hard_cases, mon
     text = capsys.readouterr().out
     assert "1 collisions (1 where an obstacle reaches over a cable anchor)" in text
     assert "reaches over a cable anchor by 20.0 mm: no pose avoids it" in text
-    # the standard campaign's rows carry no anchor clearance: no count, no note
-    plain = {k: v for k, v in row.items() if k != "anchor_clearance"}
-    assert "anchor_collisions" not in summarize_campaign([plain])
+    # the standard campaign's summary has no such count (its line, no such note)
+    assert "anchor_collisions" not in campaign.summarize_campaign([row])

@@ -219,19 +219,10 @@ def run_campaign(cases, law="guarded", n_workers=None, engine=None):
 
 
 def summarize_campaign(results):
-    """Success rate and failure counts of a campaign.
-
-    Where the rows carry ``anchor_clearance`` (the hard campaign's,
-    :func:`cablerobot.campaign_hard.anchor_clearance`), the summary also counts the collisions
-    at which an obstacle's sphere reaches over a cable anchor (``anchor_clearance ≤ 0``), and
-    each failure carries its anchor clearance. Every cable starts at its anchor, whatever the
-    pose, so no controller avoids those collisions; they are counted as the campaign's rule
-    counts them, as collisions, and named so that a reader can tell them apart.
-    """
+    """Success rate and failure counts of a campaign."""
     n = len(results)
     fails = [r for r in results if not r["success"]]
-    keys = ("index", "moving", "first_collision", "final_error", "anchor_clearance")
-    summary = {
+    return {
         "runs": n,
         "successes": n - len(fails),
         "success_rate": (n - len(fails)) / n if n else float("nan"),
@@ -242,10 +233,7 @@ def summarize_campaign(results):
         "static": sum(not r["moving"] for r in results),
         "static_successes": sum(r["success"] and not r["moving"] for r in results),
         "moving_successes": sum(r["success"] and r["moving"] for r in results),
-        "failures": [{k: r[k] for k in keys if k in r} for r in fails],
+        "failures": [
+            {k: r[k] for k in ("index", "moving", "first_collision", "final_error")} for r in fails
+        ],
     }
-    if any("anchor_clearance" in r for r in results):
-        summary["anchor_collisions"] = sum(
-            r["collided"] and r["anchor_clearance"] <= 0.0 for r in results
-        )
-    return summary

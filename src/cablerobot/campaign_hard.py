@@ -31,6 +31,7 @@ import numpy as np
 
 from .batch import simulate_batch
 from .campaign import OUTCOME_FIELDS, _icasbot, ends_clear, run_chunked
+from .campaign import summarize_campaign as _summarize
 from .core.rotation import rotation_matrix
 from .core.scene import segment_distance
 from .errors import CableRobotError
@@ -273,6 +274,23 @@ def run_case(args):
     """Run one case ``(case, law)`` and its obstacle-free twin; returns a plain dict."""
     case, law = args
     return run_cases(([case], law))[0]
+
+
+def summarize_campaign(results):
+    """:func:`cablerobot.campaign.summarize_campaign` of hard-campaign rows, and its anchor
+    fly-ins: each failure carries its ``anchor_clearance``, and ``anchor_collisions`` counts the
+    collisions at which an obstacle's sphere reaches over a cable anchor (``anchor_clearance ≤
+    0``). Every cable starts at its anchor, whatever the pose, so no controller avoids those;
+    they are counted as the task rule counts them, as collisions, and named so that a reader
+    can tell them apart."""
+    summary = _summarize(results)
+    clearance = {r["index"]: r["anchor_clearance"] for r in results}
+    for f in summary["failures"]:
+        f["anchor_clearance"] = clearance[f["index"]]
+    summary["anchor_collisions"] = sum(
+        r["collided"] and r["anchor_clearance"] <= 0.0 for r in results
+    )
+    return summary
 
 
 def run_campaign(cases, law="guarded", n_workers=None, engine=None):

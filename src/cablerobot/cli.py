@@ -383,7 +383,7 @@ def _cmd_campaign(args):
     failures_dir = _out_dir(args.save_failures, ".") if args.save_failures else None
     cases = kind.draw_cases(args.runs, seed=seed)
     rows = kind.run_campaign(cases, law=args.law, engine=_engine(args))
-    s = campaign.summarize_campaign(rows)
+    s = kind.summarize_campaign(rows)
     bound = "the obstacle-free run's + 1 cm" if args.kind == "hard" else "1 cm"
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
