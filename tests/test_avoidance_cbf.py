@@ -33,9 +33,9 @@ def _avoid(speed_limit=None):
     return a.pack(R_EE)
 
 
-def _rows(X, Xd, obstacle):
+def _rows(X, Xd, obstacle, robot=ROBOT):
     """Barrier rows at ``(X, Ẋ)`` for one obstacle; returns E, bound and the geometry."""
-    anchors, attach = ROBOT.anchors, ROBOT.attachments
+    anchors, attach = robot.anchors, robot.attachments
     obs = pack_obstacles((obstacle,))
     geo = scene_geometry(X, 0.0, anchors, attach, obs)
     k = 1 + anchors.shape[0]
@@ -175,6 +175,52 @@ def test_the_filters_qp_against_scipy(seed):
     hard = _qp_oracle(X, Xd, u, model, 1.0, W, E, b, hard=True)
     if hard is not None:
         np.testing.assert_allclose(v, hard, atol=1e-2)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_filters_qp_on_a_redundant_robot_against_scipy(seed):
+    # eight cables: the give-way solves in the tensions, where its pull to the command's own
+    # tensions (which makes the problem strictly convex) was 1e-9 of the normal matrix's
+    # trace before the rows: a broken barrier row (weight 1e4) drowned it, the pass failed its
+    # pivot test and the run stopped as if S_J were singular. The oracle: SLSQP over the
+    # tensions T ≥ floor, the command v(T) = u − D̂⁻¹ S_Jᵀ (T − T_u) of Eq. (1) built here
+    sc = cr.load_scenario("ipanema1-regulation")
+    ci = sc.core_inputs(True)
+    model, dist, robot = ci.model_hat, ci.dist, sc.robot
+    rng = np.random.default_rng(seed)
+    X = np.array([*rng.uniform(-0.1, 0.1, 2), 1.0 + rng.uniform(-0.1, 0.1), 0.0, 0.0, 0.0])
+    Xd = np.array([*rng.normal(scale=0.1, size=3), 0.0, 0.0, 0.0])
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    E, b, w, _ = _rows(X, Xd, Obstacle.moving(X[:3] + 0.1 * direction, [0, 0, 0], 0.02), robot)
+    u = np.zeros(6)
+    u[:3] = 8.0 * direction  # straight at it
+    assert np.any(E @ u > b)
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    floor = 5.0
+    _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
+    T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, dist)
+    assert ok and T_u.min() >= floor
+    v, T, _, changed, ok, residual = give_way(X, Xd, u, T_u, tau_u, res_u, model, dist, floor,
+                                                W, E, b, w, len(b), S, bias)  # fmt: skip
+    assert ok and changed and residual == 0.0 and T.min() >= floor
+    P = euler_rate_matrix(X[3:6])
+    D = np.zeros((6, 6))
+    D[:3, :3] = model.mass * np.eye(3)
+    D[3:, 3:] = P.T @ model.inertia @ P
+    N = -np.linalg.solve(D, S.T)
+    np.testing.assert_allclose(u + N @ (T - T_u), v, atol=1e-9)  # its tensions give v
+    from scipy.optimize import minimize
+
+    res = minimize(lambda t: _penalised_cost(u + N @ (t - T_u), u, W, E, b), T_u.copy(),
+                   bounds=[(floor, None)] * len(T_u), method="SLSQP",
+                   options={"ftol": 1e-15, "maxiter": 1000})  # fmt: skip
+    assert res.success
+    ref = u + N @ (res.x - T_u)
+    cost, cost_ref = _penalised_cost(v, u, W, E, b), _penalised_cost(ref, u, W, E, b)
+    assert cost <= cost_ref + 1e-6 * cost_ref
+    np.testing.assert_allclose(v, ref, atol=1e-4)
+    assert np.max(E @ v - b) < 1e-2  # each barrier kept to within 1 cm/s²
 
 
 class _Push(NamedTuple):

@@ -211,18 +211,20 @@ def test_workspace_command_writes_its_files(tmp_path):
     assert main(["workspace", "ipanema1", "--grid", "0", "3", "2", "--out", str(out)]) == 2
 
 
-def test_avoidance_runs_on_an_eight_cable_robot():
+@pytest.mark.parametrize("law", ["guarded", "cbf"])
+def test_avoidance_runs_on_an_eight_cable_robot(law):
+    # the barrier filter once stopped here at 0.197 s, the first sample where a barrier row
+    # broke: its give-way's tension problem failed the pivot test (see give_way_general_into)
     from cablerobot.obstacles import AvoidanceSettings, Obstacle
 
     sc = cr.load_scenario("ipanema1-regulation")
     mid = 0.5 * (sc.start[:3] + sc.goal[:3]) + np.array([0.0, 0.0, 0.01])
-    sc = sc.with_changes(
-        obstacles=(Obstacle.static(mid, 0.02),),
-        avoidance=AvoidanceSettings(0.15, 1.0, cr.LQRSettings(10.0, 1.0, 1.0), margin=0.02),
-    )
+    settings = AvoidanceSettings(0.15, 1.0, cr.LQRSettings(10.0, 1.0, 1.0), margin=0.02, law=law)
+    sc = sc.with_changes(obstacles=(Obstacle.static(mid, 0.02),), avoidance=settings)
     off = cr.simulate(sc, avoidance=False, warn=False).summary
     on = cr.simulate(sc, warn=False)
     assert off["obstacles"]["collided"]
+    assert on.summary["status"] == "ok" and on.summary["completed"]
     assert not on.summary["obstacles"]["collided"]
     assert on.summary["obstacles"]["min_clearance"] > 0.015
     assert on.tensions.shape[1] == 8

@@ -34,7 +34,8 @@ _STATUS = {
     integrator.STATUS_NONFINITE: ("diverged", "the state or command became non-finite"),
     integrator.STATUS_CONTROLLER_SINGULAR: (
         "singular",
-        "the controller met a singular Jacobian (S_J not invertible)",
+        "the controller met a singular Jacobian (S_J not invertible) or a give-way problem "
+        "whose normal matrix stayed singular",
     ),
     integrator.STATUS_PLANT_SINGULAR: ("singular", "the plant's inertia matrix became singular"),
     integrator.STATUS_SLACK_STOP: ("slack", "stopped at the first negative cable tension"),

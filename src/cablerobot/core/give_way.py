@@ -35,6 +35,10 @@ from .tension_distribution import METHOD_EXACT
 #: (10 to 100 give the same campaign rate; 1e4, a near-hard limit, lets the give-way run the
 #: robot out of its workspace more often)
 PENALTY_WEIGHT = 10.0
+#: the pull to the command's own tensions that makes the give-way's tension problem strictly
+#: convex where it is not (redundant cables), as a share of the normal matrix's trace per
+#: unknown: vanishing against every term of the command's cost
+GIVE_WAY_PULL = 1e-9
 
 
 class GiveWayWork(NamedTuple):
@@ -213,7 +217,8 @@ def give_way_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, weights, n
     changed : bool
         True if ``u`` gave way.
     ok : bool
-        False if ``S_J`` or ``D̂`` is singular.
+        False if ``S_J`` or ``D̂`` is singular, or the tension problem's normal matrix fails
+        the pivot test even with the pull retried in :func:`give_way_general_into`.
     residual : float
         Wrench error of the returned command's tensions.
     """
@@ -291,7 +296,7 @@ def give_way_general_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, we
         for a in range(n):
             tr += H0[a, a]
         for a in range(n):
-            H0[a, a] += 1e-9 * tr / n
+            H0[a, a] += GIVE_WAY_PULL * tr / n
     for j in range(n_bound):
         s_j = bound[j]
         for k in range(6):
@@ -308,6 +313,23 @@ def give_way_general_into(u, T_u, res_u, model_hat, dist, floor, W, E, bound, we
     # d ≥ lb (from d = 0, u itself, where that keeps the floor)
     ok = damped_passes_into(H0, gw.zero, G, gw.s, weights, n_bound, lb, gw.ub, True, False, n,
                             gw.tension)  # fmt: skip
+    if not ok:
+        # A pass's normal matrix failed the pivot test (1e-12 of its largest entry) although
+        # S_J and D̂ are regular (u's own linearization succeeded): a barrier row of weight
+        # 1e4 next to H0's own pull, which for redundant cables is 1e-9 of H0's trace, or an
+        # ill-conditioned N near the anchors' plane. Retried once with a pull to T_u sized to
+        # the largest normal matrix a pass can form (its trace is at most
+        # tr H0 + Σ_j w_j ‖G_j‖²), so that it stays 1e-9 / n of every pass's largest entry.
+        big = 0.0
+        for a in range(n):
+            big += H0[a, a]
+        for j in range(n_bound):
+            for a in range(n):
+                big += weights[j] * G[j, a] * G[j, a]
+        for a in range(n):
+            H0[a, a] += GIVE_WAY_PULL * big / n
+        ok = damped_passes_into(H0, gw.zero, G, gw.s, weights, n_bound, lb, gw.ub, True, False,
+                                n, gw.tension)  # fmt: skip
     if not ok:
         return False, False, res_u  # v is u
     d = gw.tension.y
