@@ -514,6 +514,16 @@ def test_the_speed_row_is_left_out_below_half_the_limit_and_without_one():
     assert speed_row_into(10.0 * slow, _avoid(None), limits, bounds, weights, 0) == 0
 
 
+def test_an_ill_conditioned_give_way_does_not_stop_the_run():
+    # a saved hard-campaign case (ICaSbot, six cables): at 3.675 s a broken barrier row of
+    # weight 1e4 and the ill-conditioned tension map (S_J's condition 3e4) failed the tension
+    # pass's pivot test, and the run stopped as if S_J were singular; with the retry it goes on
+    sc = cr.load_scenario(Path(__file__).parent / "data" / "hard-seed23-case25.toml")
+    r = cr.simulate(sc.with_changes(duration=3.7), warn=False)
+    assert r.summary["status"] == "ok" and r.summary["completed"]
+    assert np.all(np.isfinite(r.tensions_cmd))
+
+
 def test_the_speed_limit_stops_the_fall_that_keeps_a_cable_barrier():
     # a saved hard-campaign case: a crossing obstacle follows a cable towards its anchor and
     # the filter, keeping the cable's barrier with the tension floor hard, lets the
