@@ -284,13 +284,19 @@ def summarize_campaign(results):
     they are counted as the task rule counts them, as collisions, and named so that a reader
     can tell them apart."""
     summary = _summarize(results)
-    clearance = {r["index"]: r["anchor_clearance"] for r in results}
+    by_index = {r["index"]: r for r in results}
     for f in summary["failures"]:
-        f["anchor_clearance"] = clearance[f["index"]]
-    summary["anchor_collisions"] = sum(
-        r["collided"] and r["anchor_clearance"] <= 0.0 for r in results
-    )
+        row = by_index[f["index"]]
+        f["anchor_clearance"] = row["anchor_clearance"]
+        f["at_anchor"] = collided_at_anchor(row)
+    summary["anchor_collisions"] = sum(collided_at_anchor(r) for r in results)
     return summary
+
+
+def collided_at_anchor(row):
+    """Whether a case's row collided with an obstacle whose sphere reaches over a cable anchor
+    (``anchor_clearance ≤ 0``): the rule :func:`summarize_campaign` counts and marks."""
+    return bool(row["collided"] and row["anchor_clearance"] <= 0.0)
 
 
 def run_campaign(cases, law="guarded", n_workers=None, engine=None):

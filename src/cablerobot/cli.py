@@ -396,7 +396,7 @@ def _cmd_campaign(args):
     for f in s["failures"]:
         what = "moving" if f["moving"] else "static"
         why = f["first_collision"] or f"final error {f['final_error']:.3f} m"
-        if f["first_collision"] and f.get("anchor_clearance", 1.0) <= 0.0:
+        if f.get("at_anchor"):  # the hard campaign's summary marks these
             why += (f" (its obstacle reaches over a cable anchor by "
                     f"{-1e3 * f['anchor_clearance']:.1f} mm: no pose avoids it)")  # fmt: skip
         print(f"  case {f['index']:4d} ({what}): {why}")
