@@ -1,0 +1,78 @@
+"""Per-step cost of the avoidance laws on the hard campaign's own three-obstacle cases.
+
+Run: ``python benchmarks/bench_hard_cost.py [--seed S] [--cases N] [--rounds R]``.
+``bench_avoidance`` times one scene (the Section 3.2 O1 case with two more obstacles). This
+script times the setting of the hard campaign's success target instead: the cases of one
+seed that have three obstacles, under the campaign's own settings (Table III, the 0.1 kg
+load error, 12 s at 1 ms, and under ``law = "cbf"`` its speed limit, refuges and escapes:
+the law that meets the campaign). Each case is run, through the compiled loop alone (as
+``bench_avoidance.loop_only``), as
+
+- ``plain``: its obstacle-free twin under the plain regulator (the baseline of the target);
+- ``monitored``: the case's obstacles present, avoidance off (the scene's geometry and the
+  clearance logs, no law);
+- ``guarded``: the guarded law;
+- ``filter``: the barrier filter without refuges (hence without escapes);
+- ``campaign``: the barrier filter as the campaign runs it.
+
+The runs alternate, case by case, in each of ``R`` rounds; a run's time is its median over
+the rounds, divided by the samples it logged (a run that stops early is charged for the
+steps it made). The summary is the total time over the total samples of each variant, its
+ratio to ``plain`` and to ``monitored``, and the spread of the per-case ratio to ``plain``.
+"""
+
+import argparse
+import dataclasses
+import statistics
+import time
+
+from bench_avoidance import loop_only
+
+from cablerobot import campaign_hard as ch
+
+VARIANTS = ("plain", "monitored", "guarded", "filter", "campaign")
+
+
+def case_runs(case):
+    """The zero-argument compiled runs of one case, in the order of ``VARIANTS``."""
+    sc = ch.case_scenario(case, "cbf")
+    no_refuge = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, refuge_horizon=0.0))
+    return [
+        loop_only(sc.with_changes(obstacles=()), False),
+        loop_only(sc, False),
+        loop_only(ch.case_scenario(case, "guarded"), True),
+        loop_only(no_refuge, True),
+        loop_only(sc, True),
+    ]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=4, help="campaign seed (default 4)")
+    ap.add_argument("--cases", type=int, default=40, help="cases drawn (default 40)")
+    ap.add_argument("--rounds", type=int, default=5, help="rounds per run (default 5)")
+    args = ap.parse_args()
+    cases = [c for c in ch.draw_cases(args.cases, seed=args.seed) if len(c.obstacles) == 3]
+    runs = [case_runs(c) for c in cases]
+    samples = [[run()[1] + 1 for run in rs] for rs in runs]  # also compiles or loads the cache
+    times = [[[] for _ in VARIANTS] for _ in runs]
+    for _ in range(args.rounds):
+        for rs, ts in zip(runs, times, strict=True):
+            for run, t in zip(rs, ts, strict=True):
+                t0 = time.perf_counter()
+                run()
+                t.append(time.perf_counter() - t0)
+    med = [[statistics.median(t) for t in ts] for ts in times]
+    total = [sum(m[v] for m in med) / sum(s[v] for s in samples) for v in range(len(VARIANTS))]
+    print(f"seed {args.seed}: {len(cases)} three-obstacle cases of {args.cases}, "
+          f"{args.rounds} rounds, the runs alternating")  # fmt: skip
+    for v, name in enumerate(VARIANTS):
+        per_case = [(m[v] / s[v]) / (m[0] / s[0]) for m, s in zip(med, samples, strict=True)]
+        mid = statistics.median(per_case)
+        print(f"{name:10s} {1e6 * total[v]:.2f} us/step  x{total[v] / total[0]:.3f} of plain, "
+              f"x{total[v] / total[1]:.3f} of monitored; per case x{mid:.3f} median, "
+              f"x{max(per_case):.3f} largest")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
