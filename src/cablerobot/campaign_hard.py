@@ -48,9 +48,10 @@ MAX_SPEED = 0.35
 END_CLEARANCE = 0.04
 #: payload the plant carries beyond the model's [kg]
 LOAD_ERROR = 0.1
-#: the barrier filter's speed limit here [m/s]: about three times the fastest obstacle-free run
-#: of these tasks (0.56 m/s over 60 of them), so that it binds only where the filter flees
-SPEED_LIMIT = 1.5
+#: the barrier filter's speed limit here [m/s]: about 1.3 times the fastest obstacle-free run of
+#: these tasks (0.56 m/s over 60 of them), so that a fall the barriers ask for stays slow; chosen
+#: over 1.5 m/s on seeds 3, 4-11 and 18-27 (two fewer collisions, not at an anchor, in 3800 cases)
+SPEED_LIMIT = 0.75
 #: the barrier filter's refuge horizon here [s] (an obstacle at the campaign's top speed sweeps
 #: 1 m in it); chosen on the tuning seeds among 3 s, 2 s (4–11) and 1 s (4–7)
 REFUGE_HORIZON = 3.0
