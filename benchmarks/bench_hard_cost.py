@@ -15,18 +15,18 @@ the law that meets the campaign). Each case is run, through the compiled loop al
 - ``filter``: the barrier filter without refuges (hence without escapes);
 - ``campaign``: the barrier filter as the campaign runs it.
 
-The runs alternate, case by case, in each of ``R`` rounds; a run's time is its median over
-the rounds, divided by the samples it logged (a run that stops early is charged for the
-steps it made). The summary is the total time over the total samples of each variant, its
-ratio to ``plain`` and to ``monitored``, and the spread of the per-case ratio to ``plain``.
+The runs alternate, case by case, in each of ``R`` rounds (``bench_avoidance.median_loop``);
+a run's time is its median over the rounds, divided by the samples it logged (a run that stops
+early is charged for the steps it made). The summary is the total time over the total samples
+of each variant, its ratio to ``plain`` and to ``monitored``, and the spread of the per-case
+ratio to ``plain``.
 """
 
 import argparse
 import dataclasses
 import statistics
-import time
 
-from bench_avoidance import loop_only
+from bench_avoidance import loop_only, median_loop
 
 from cablerobot import campaign_hard as ch
 
@@ -55,14 +55,9 @@ def main():
     cases = [c for c in ch.draw_cases(args.cases, seed=args.seed) if len(c.obstacles) == 3]
     runs = [case_runs(c) for c in cases]
     samples = [[run()[1] + 1 for run in rs] for rs in runs]  # also compiles or loads the cache
-    times = [[[] for _ in VARIANTS] for _ in runs]
-    for _ in range(args.rounds):
-        for rs, ts in zip(runs, times, strict=True):
-            for run, t in zip(rs, ts, strict=True):
-                t0 = time.perf_counter()
-                run()
-                t.append(time.perf_counter() - t0)
-    med = [[statistics.median(t) for t in ts] for ts in times]
+    flat = median_loop([run for rs in runs for run in rs], repeats=args.rounds)
+    k = len(VARIANTS)
+    med = [flat[k * i : k * (i + 1)] for i in range(len(runs))]
     total = [sum(m[v] for m in med) / sum(s[v] for s in samples) for v in range(len(VARIANTS))]
     print(f"seed {args.seed}: {len(cases)} three-obstacle cases of {args.cases}, "
           f"{args.rounds} rounds, the runs alternating")  # fmt: skip
