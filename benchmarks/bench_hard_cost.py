@@ -5,7 +5,7 @@ Run: ``python benchmarks/bench_hard_cost.py [--seed S] [--cases N] [--rounds R]`
 script times the setting of the hard campaign's success target instead: the cases of one
 seed that have three obstacles, under the campaign's own settings (Table III, the 0.1 kg
 load error, 12 s at 1 ms, and under ``law = "cbf"`` its speed limit, refuges and escapes:
-the law that meets the campaign). Each case is run, through the compiled loop alone (as
+the law the campaign runs). Each case is run, through the compiled loop alone (as
 ``bench_avoidance.loop_only``), as
 
 - ``plain``: its obstacle-free twin under the plain regulator (the baseline of the target);
