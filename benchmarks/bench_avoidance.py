@@ -78,10 +78,14 @@ def plan_cost(scenario, repeats=2000):
     return out
 
 
-def median_loop(runs, repeats=15):
-    """Median time of each zero-argument call in ``runs``, the calls alternating [s]."""
-    for run in runs:
-        run()
+def median_loop(runs, repeats=15, warm=True):
+    """Median time of each zero-argument call in ``runs``, the calls alternating [s].
+
+    ``warm``: call each once first, untimed (compiles or loads the cache); pass False where
+    the caller has already called each."""
+    if warm:
+        for run in runs:
+            run()
     times = [[] for _ in runs]
     for _ in range(repeats):
         for run, ts in zip(runs, times, strict=True):

@@ -55,7 +55,7 @@ def main():
     cases = [c for c in ch.draw_cases(args.cases, seed=args.seed) if len(c.obstacles) == 3]
     runs = [case_runs(c) for c in cases]
     samples = [[run()[1] + 1 for run in rs] for rs in runs]  # also compiles or loads the cache
-    flat = median_loop([run for rs in runs for run in rs], repeats=args.rounds)
+    flat = median_loop([run for rs in runs for run in rs], repeats=args.rounds, warm=False)
     k = len(VARIANTS)
     med = [flat[k * i : k * (i + 1)] for i in range(len(runs))]
     total = [sum(m[v] for m in med) / sum(s[v] for s in samples) for v in range(len(VARIANTS))]

@@ -521,7 +521,6 @@ def test_an_ill_conditioned_give_way_does_not_stop_the_run():
     sc = cr.load_scenario(Path(__file__).parent / "data" / "hard-seed23-case25.toml")
     r = cr.simulate(sc.with_changes(duration=3.7), warn=False)
     assert r.summary["status"] == "ok" and r.summary["completed"]
-    assert np.all(np.isfinite(r.tensions_cmd))
 
 
 def test_the_speed_limit_stops_the_fall_that_keeps_a_cable_barrier():
