@@ -11,7 +11,13 @@ from hypothesis import strategies as st
 
 import cablerobot as cr
 from cablerobot.core import avoidance as av
-from cablerobot.core.avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into, speed_row_into
+from cablerobot.core.avoidance_cbf import (
+    BARRIER_WEIGHT,
+    CEILING_BAND,
+    barrier_rows_into,
+    ceiling_row_into,
+    speed_row_into,
+)
 from cablerobot.core.control import feedback_linearization
 from cablerobot.core.give_way import give_way
 from cablerobot.core.kinematics import cable_state
@@ -536,3 +542,90 @@ def test_the_speed_limit_stops_the_fall_that_keeps_a_cable_barrier():
         top[limit] = np.linalg.norm(r.Xd[:, :3], axis=1).max()
     assert top[None] > 3.0
     assert top[1.5] <= 1.5
+
+
+def _ceiling(gap, gravity=(0.0, 0.0, 9.81)):
+    a = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                          law="cbf", barrier_rate=RATE, barrier_accel_error=ACCEL_ERROR,
+                          ceiling_gap=gap)  # fmt: skip
+    return a.pack(R_EE, True, ROBOT.anchors, np.asarray(gravity))
+
+
+def test_the_ceiling_lies_the_gap_below_the_lowest_anchor_along_gravity():
+    # ICaSbot's anchors all lie in z = 0 and gravity points along +z (the paper's frame)
+    packed = _ceiling(0.08)
+    np.testing.assert_array_equal(packed.down, [0.0, 0.0, 1.0])
+    assert packed.ceiling == pytest.approx(0.08)
+    # a tilted gravity: the lowest anchor along it sets the plane
+    g = np.array([3.0, 0.0, 4.0])
+    tilted = _ceiling(0.1, g)
+    assert tilted.ceiling == pytest.approx(max(ROBOT.anchors @ (g / 5.0)) + 0.1)
+    assert _avoid().ceiling == np.inf  # none by default
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.floats(0.0, CEILING_BAND * 0.99), st.floats(-1.0, 1.0), st.integers(0, 2**32 - 1))
+def test_the_ceiling_row_keeps_its_second_order_condition(h, climb, seed):
+    # the row E·v ≤ b admits only commands under which ḧ + 2k ḣ + k² h ≥ 0 for every
+    # acceleration error ‖Δ‖ ≤ Δ_max, ḧ taken by central differences of the height itself
+    rng = np.random.default_rng(seed)
+    avoid = _ceiling(0.08)
+    X = np.array([*rng.uniform(-0.1, 0.1, 2), 0.08 + h, 0.0, 0.0, 0.0])
+    Xd = np.array([*rng.uniform(-0.3, 0.3, 2), climb, 0.0, 0.0, 0.0])
+    E, b, w = np.zeros((1, 6)), np.zeros(1), np.zeros(1)
+    assert ceiling_row_into(X, Xd, avoid, E, b, w, 0) == 1
+    assert w[0] == BARRIER_WEIGHT
+    v = rng.normal(scale=3.0, size=6)
+    v += (b[0] - E[0] @ v - rng.uniform(0.0, 2.0)) * E[0] / (E[0] @ E[0])  # admitted
+    delta = rng.normal(size=3)
+    delta *= ACCEL_ERROR / np.linalg.norm(delta)
+
+    def height(t):
+        x = X[:3] + Xd[:3] * t + 0.5 * (v[:3] + delta) * t * t
+        return x[2] - 0.08
+
+    dt = 1e-3
+    h0, h_dot = height(0.0), (height(dt) - height(-dt)) / (2 * dt)
+    h_ddot = (height(dt) - 2 * h0 + height(-dt)) / (dt * dt)
+    assert h_ddot + 2 * RATE * h_dot + RATE**2 * h0 >= -1e-6
+
+
+def test_the_ceiling_row_is_left_out_far_below_it_and_without_one():
+    E, b, w = np.zeros((1, 6)), np.zeros(1), np.zeros(1)
+    Xd = np.array([0.0, 0.0, -0.5, 0.0, 0.0, 0.0])
+    deep = np.array([0.0, 0.0, 0.08 + CEILING_BAND + 1e-3, 0.0, 0.0, 0.0])
+    assert ceiling_row_into(deep, Xd, _ceiling(0.08), E, b, w, 0) == 0
+    assert ceiling_row_into(deep, Xd, _ceiling(0.2), E, b, w, 0) == 1
+    assert ceiling_row_into(deep, Xd, _avoid(), E, b, w, 0) == 0
+
+
+@pytest.mark.parametrize("gap", [-0.01, float("nan"), "high"])
+def test_a_bad_ceiling_gap_is_named(gap):
+    with pytest.raises(cr.ConfigError, match="ceiling_gap"):
+        AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                          law="cbf", ceiling_gap=gap)  # fmt: skip
+
+
+def test_a_ceiling_needs_an_up():
+    with pytest.raises(cr.ConfigError, match="gravity is zero"):
+        _ceiling(0.08, gravity=(0.0, 0.0, 0.0))
+
+
+def test_the_ceiling_keeps_a_robot_chased_from_below_off_the_anchors_plane(tmp_path):
+    # a saved hard-campaign case: a crossing obstacle rises under the end-effector at 0.3 m/s;
+    # its barrier pushes the robot up to the anchors' plane (z = 0), where cable 6 is struck
+    sc = cr.load_scenario(Path(__file__).parent / "data" / "hard-seed32-case123.toml")
+    sc = sc.with_changes(duration=3.0)
+    assert sc.avoidance.ceiling_gap is None
+    free = cr.simulate(sc, warn=False)
+    assert free.X[:, 2].min() < 0.03 and free.summary["obstacles"]["collided"]
+    capped = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, ceiling_gap=0.08))
+    from cablerobot.scenario_writer import scenario_toml
+
+    path = tmp_path / "capped.toml"
+    path.write_text(scenario_toml(capped, "icasbot"))
+    again = cr.load_scenario(path)
+    assert again.avoidance.ceiling_gap == 0.08
+    r = cr.simulate(again, warn=False)
+    assert not r.summary["obstacles"]["collided"]
+    assert r.X[:, 2].min() > 0.08 - 0.01  # kept within the barrier's give of the ceiling

@@ -176,6 +176,13 @@ class AvoidanceSettings:
         Barrier filter only: the end-effector's largest translational speed [m/s], kept by a
         first-order barrier ``v̄ − ‖ẋ‖ ≥ 0`` near obstacles (None: no limit). The filter's
         escape of last resort on a suspended robot is to let it fall; this bounds how fast.
+    ceiling_gap : float, optional
+        Barrier filter only: near obstacles, keep the end-effector's reference point at least
+        this far below the lowest anchor, measured along gravity [m], by a second-order
+        barrier like the clearances' (None: no ceiling). For suspended robots (every anchor
+        above the workspace): a clearance's barrier pushes the end-effector away from an
+        obstacle that rises under it or along a cable, and up ends at the anchors' plane, where
+        the cables lie flat.
     refuge_horizon : float
         Barrier filter only: ``H``, how far ahead it predicts each obstacle's sweep (its present
         velocity held) to choose where its nominal command steers [s] (0: always the goal).
@@ -217,6 +224,7 @@ class AvoidanceSettings:
     observer_time: float = 0.1
     observer_band: float = 0.05
     speed_limit: float | None = None
+    ceiling_gap: float | None = None
     refuge_horizon: float = 0.0
     refuge_margin: float = 0.03
     refuge_step: float = 0.15
@@ -251,6 +259,8 @@ class AvoidanceSettings:
             set_("alpha_cap", as_float(self.alpha_cap, "alpha_cap", positive=True))
         if self.speed_limit is not None:
             set_("speed_limit", as_float(self.speed_limit, "speed_limit", positive=True))
+        if self.ceiling_gap is not None:
+            set_("ceiling_gap", as_float(self.ceiling_gap, "ceiling_gap", nonnegative=True))
         set_("refuge_horizon", as_float(self.refuge_horizon, "refuge_horizon", nonnegative=True))
         set_("refuge_margin", as_float(self.refuge_margin, "refuge_margin", nonnegative=True))
         set_("refuge_step", as_float(self.refuge_step, "refuge_step", positive=True))
@@ -262,11 +272,21 @@ class AvoidanceSettings:
         if not isinstance(self.weights, LQRSettings):
             raise ConfigError("weights: expected LQRSettings (Q_o, R_o)")
 
-    def pack(self, ee_radius, enabled=True):
+    def pack(self, ee_radius, enabled=True, anchors=None, gravity=None):
         """The core's :class:`~cablerobot.core.avoidance.AvoidSettings`.
 
-        ``enabled=False`` switches every term off.
+        ``enabled=False`` switches every term off. ``anchors`` (n, 3) and ``gravity`` (3,),
+        world frame, place the ceiling; they are needed only where ``ceiling_gap`` is set.
         """
+        ceiling, down = np.inf, np.zeros(3)
+        if self.ceiling_gap is not None:
+            if anchors is None or gravity is None:
+                raise ConfigError("ceiling_gap: needs the robot's anchors and gravity")
+            g = np.asarray(gravity, dtype=float)
+            if not np.linalg.norm(g) > 0:
+                raise ConfigError("ceiling_gap: the robot's gravity is zero, so no 'up'")
+            down = g / np.linalg.norm(g)
+            ceiling = float(np.max(np.asarray(anchors, dtype=float) @ down)) + self.ceiling_gap
         return AvoidSettings(
             ee_on=bool(enabled and self.end_effector),
             cables_on=bool(enabled and self.cables),
@@ -289,6 +309,8 @@ class AvoidanceSettings:
             observer_time=self.observer_time,
             observer_band=self.observer_band,
             speed_limit=np.inf if self.speed_limit is None else self.speed_limit,
+            ceiling=ceiling,
+            down=down,
             refuge_horizon=self.refuge_horizon,
             refuge_margin=self.refuge_margin,
             refuge_step=self.refuge_step,
@@ -320,6 +342,8 @@ def no_avoidance(ee_radius):
         observer_time=0.0,
         observer_band=1.0,
         speed_limit=np.inf,
+        ceiling=np.inf,
+        down=np.zeros(3),
         refuge_horizon=0.0,
         refuge_margin=0.0,
         refuge_step=0.15,

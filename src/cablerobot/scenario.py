@@ -270,7 +270,8 @@ class Scenario:
         settings or when not ``enabled``)."""
         if self.avoidance is None:
             return no_avoidance(self.robot.ee_radius)
-        return self.avoidance.pack(self.robot.ee_radius, enabled)
+        return self.avoidance.pack(self.robot.ee_radius, enabled, self.robot.anchors,
+                                   self.robot.gravity)  # fmt: skip
 
     def core_inputs(self, avoidance: bool = True) -> CoreInputs:
         """The compiled closed loop's inputs from this scenario, by name (:class:`CoreInputs`);

@@ -187,7 +187,8 @@ def _avoidance(top):
         "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
         "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
         "barrier_accel_error", "command_smoothing", "observer_time", "observer_band",
-        "speed_limit", "refuge_horizon", "refuge_margin", "refuge_step", "escape",
+        "speed_limit", "ceiling_gap", "refuge_horizon", "refuge_margin", "refuge_step",
+        "escape",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -212,6 +213,7 @@ def _avoidance(top):
             observer_time=t.get("observer_time", 0.1),
             observer_band=t.get("observer_band", 0.05),
             speed_limit=t.get("speed_limit", None),
+            ceiling_gap=t.get("ceiling_gap", None),
             refuge_horizon=t.get("refuge_horizon", 0.0),
             refuge_margin=t.get("refuge_margin", 0.03),
             refuge_step=t.get("refuge_step", 0.15),

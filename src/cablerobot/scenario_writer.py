@@ -94,6 +94,8 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
             lines.append(f"alpha_cap = {_num(a.alpha_cap)}")
         if a.speed_limit is not None:
             lines.append(f"speed_limit = {_num(a.speed_limit)}")
+        if a.ceiling_gap is not None:
+            lines.append(f"ceiling_gap = {_num(a.ceiling_gap)}")
         if a.refuge_horizon > 0.0:
             lines += [f"refuge_horizon = {_num(a.refuge_horizon)}",
                       f"refuge_margin = {_num(a.refuge_margin)}",

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from .accel_observer import compensate_into, nearest_distance
-from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into, speed_row_into
+from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into, ceiling_row_into, speed_row_into
 from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
 from .avoidance_threat import ramp
@@ -65,6 +65,8 @@ class AvoidSettings(NamedTuple):
     observer_time: float  #: barrier filter: time constant of its acceleration-error estimate [s]
     observer_band: float  #: barrier filter: depth over which the estimate's share fades in [m]
     speed_limit: float  #: barrier filter: end-effector speed its speed barrier keeps [m/s] (inf)
+    ceiling: float  #: barrier filter: least ĝ·x its ceiling barrier keeps [m] (inf: none)
+    down: np.ndarray  #: (3,) ĝ, gravity's unit vector, world frame (the ceiling's normal)
     refuge_horizon: float  #: barrier filter: H of its refuges' sweep prediction [s] (0: none)
     refuge_margin: float  #: barrier filter: sweep clearance a refuge (and the goal) keeps [m]
     refuge_step: float  #: barrier filter: spacing of the refuge lattice [m]
@@ -96,7 +98,7 @@ class AvoidWork(NamedTuple):
 def avoidance_workspace(m, n):
     """An :class:`AvoidWork` for ``m`` obstacles and ``n`` cables."""
     k = m * (n + 1) + 1  # every threat's approach bound and the fall limit
-    kb = k + m * (n + 1) + 1  # and every part's barrier, and the speed barrier
+    kb = k + m * (n + 1) + 2  # and every part's barrier, the speed barrier and the ceiling
     metric = np.eye(6)
     for i in range(3, 6):
         metric[i, i] = ROTATION_LEVER * ROTATION_LEVER
@@ -223,6 +225,7 @@ def avoidance_terms_into(X, Xd, X_start, X_goal, anchors, obstacles, avoid, geom
         n_bound = barrier_rows_into(X, Xd, R, P, Pd, anchors, obstacles.radius, geometry, avoid,
                                     work.limits, work.bounds, work.weights, n_bound)  # fmt: skip
         n_bound = speed_row_into(Xd, avoid, work.limits, work.bounds, work.weights, n_bound)
+        n_bound = ceiling_row_into(X, Xd, avoid, work.limits, work.bounds, work.weights, n_bound)
         if avoid.observer_time > 0.0:
             d = nearest_distance(X, geometry.centers, geometry.dist, avoid.ee_on, avoid.cables_on)
             w = ramp(avoid.safety_radius - d, 0.0, avoid.observer_band)

@@ -67,8 +67,14 @@ Where a speed limit ``v̄`` is set, one more row keeps ``v̄ − ‖ẋ‖ ≥ 0
 :func:`speed_row_into`): with the tension floor hard, falling is the escape always open to a
 suspended robot, and a barrier that keeps asking for it would otherwise let the end-effector
 fall ever faster.
+
+Where a ceiling is set, one more row keeps the end-effector below it (:func:`ceiling_row_into`,
+relative degree two, like the clearances): a barrier met by an obstacle that rises under the
+end-effector, or along a cable towards its anchor, pushes the robot up, and a suspended robot
+pushed up reaches the anchors' plane, where its cables lie flat and no command keeps them clear.
 """
 
+import numpy as np
 from numba import njit
 
 from .vec3 import cross, dot, norm, sub, vec
@@ -77,6 +83,10 @@ from .vec3 import cross, dot, norm, sub, vec
 #: guarded law weigh PENALTY_WEIGHT): large, so that a barrier gives way only where it cannot
 #: be kept together with the tension floor
 BARRIER_WEIGHT = 1.0e4
+#: the ceiling's row is written only within this height below it [m]: further down its bound
+#: (k² times the height, less 2k times the speed of a climb at any speed limit a campaign sets)
+#: leaves more than any regulator's push
+CEILING_BAND = 0.15
 
 
 @njit(cache=True, inline="always")
@@ -232,5 +242,41 @@ def speed_row_into(Xd, avoid, limits, bounds, weights, q):
         limits[q, a] = Xd[a] / sp
         limits[q, 3 + a] = 0.0
     bounds[q] = avoid.barrier_rate * (vbar - sp) - avoid.barrier_accel_error
+    weights[q] = BARRIER_WEIGHT
+    return q + 1
+
+
+@njit(cache=True, _nrt=False)
+def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
+    """Append the ceiling barrier's row, where it applies; returns the next free row.
+
+    ``h = ĝ·x − c ≥ 0`` keeps the end-effector's reference point ``x`` at least ``c`` down
+    along gravity's unit vector ``ĝ`` (``avoid.down``; ``c = avoid.ceiling``, the lowest
+    anchor's ``ĝ·a`` plus the settings' gap, set by
+    :meth:`cablerobot.obstacles.AvoidanceSettings.pack`). It has relative degree two,
+    ``ḧ = ĝ·ẍ``, and is kept as the clearances are, robust to ``‖Δ‖ ≤ Δ_max``:
+
+        −ĝ·v ≤ 2k ĝ·ẋ + k² h − Δ_max.
+
+    The row is written only where ``h < CEILING_BAND`` and a ceiling is set (``c`` finite).
+
+    Why: on a suspended robot, up is where a clearance's barrier sends the end-effector when an
+    obstacle rises under it or along a cable towards the cable's anchor; near the anchors'
+    plane the cables lie flat, the tensions for a given wrench grow without bound, and in
+    hard-campaign runs the cable was struck there.
+    """
+    c = avoid.ceiling
+    if not c < np.inf:
+        return q
+    down = avoid.down
+    h = down[0] * X[0] + down[1] * X[1] + down[2] * X[2] - c
+    if not h < CEILING_BAND:
+        return q
+    h_dot = down[0] * Xd[0] + down[1] * Xd[1] + down[2] * Xd[2]
+    for a in range(3):
+        limits[q, a] = 0.0 - down[a]
+        limits[q, 3 + a] = 0.0
+    k = avoid.barrier_rate
+    bounds[q] = 2.0 * k * h_dot + k * k * h - avoid.barrier_accel_error
     weights[q] = BARRIER_WEIGHT
     return q + 1
