@@ -16,8 +16,9 @@ at least 4 cm from every obstacle (end-effector sphere and cables, at the start 
 of the run). It succeeds with no collision of the end-effector sphere or any cable and a final
 position error at most 1 cm above the same run's without obstacles (the load error leaves one).
 
-Under the barrier filter (``law = "cbf"``) the campaign sets a speed limit (``SPEED_LIMIT``)
-and the refuges' horizon (``REFUGE_HORIZON``, :mod:`cablerobot.core.refuge`).
+Under the barrier filter (``law = "cbf"``) the campaign sets a speed limit (``SPEED_LIMIT``),
+a ceiling below the anchors' plane (``CEILING_GAP``) and the refuges' horizon
+(``REFUGE_HORIZON``, :mod:`cablerobot.core.refuge`).
 
 Each case's row also carries ``anchor_clearance`` (:func:`anchor_clearance`): how near an
 obstacle passes a cable anchor during the run, the one clearance no controller can change. The
@@ -52,6 +53,10 @@ LOAD_ERROR = 0.1
 #: these tasks (0.56 m/s over 60 of them), so that a fall the barriers ask for stays slow; chosen
 #: over 1.5 m/s on seeds 3, 4-11 and 18-27 (two fewer collisions, not at an anchor, in 3800 cases)
 SPEED_LIMIT = 0.75
+#: the barrier filter's ceiling here: the end-effector kept this far below the anchors' plane
+#: near obstacles [m] (the top of the task box lies 0.22 m below it); taken on seeds 3, 4-11,
+#: 18-27 and 31-33 after the flown-up collisions of seeds 31-33 (see the README)
+CEILING_GAP = 0.08
 #: the barrier filter's refuge horizon here [s] (an obstacle at the campaign's top speed sweeps
 #: 1 m in it); chosen on the tuning seeds among 3 s, 2 s (4–11) and 1 s (4–7)
 REFUGE_HORIZON = 3.0
@@ -86,6 +91,7 @@ def base_scenario(law="guarded", duration=12.0):
             weights=LQRSettings(10.0, 30.0, 1.0),
             law=law,
             speed_limit=SPEED_LIMIT,
+            ceiling_gap=CEILING_GAP if law == "cbf" else None,
             refuge_horizon=REFUGE_HORIZON if law == "cbf" else 0.0,
         ),
         name="campaign-hard",
