@@ -283,9 +283,10 @@ class AvoidanceSettings:
             if anchors is None or gravity is None:
                 raise ConfigError("ceiling_gap: needs the robot's anchors and gravity")
             g = np.asarray(gravity, dtype=float)
-            if not np.linalg.norm(g) > 0:
+            g_norm = np.linalg.norm(g)
+            if not g_norm > 0:
                 raise ConfigError("ceiling_gap: the robot's gravity is zero, so no 'up'")
-            down = g / np.linalg.norm(g)
+            down = g / g_norm
             ceiling = float(np.max(np.asarray(anchors, dtype=float) @ down)) + self.ceiling_gap
         return AvoidSettings(
             ee_on=bool(enabled and self.end_effector),

@@ -83,9 +83,10 @@ from .vec3 import cross, dot, norm, sub, vec
 #: guarded law weigh PENALTY_WEIGHT): large, so that a barrier gives way only where it cannot
 #: be kept together with the tension floor
 BARRIER_WEIGHT = 1.0e4
-#: the ceiling's row is written only within this height below it [m]: further down its bound
-#: (k² times the height, less 2k times the speed of a climb at any speed limit a campaign sets)
-#: leaves more than any regulator's push
+#: the ceiling's row is written only within this height below it [m]. At the band's edge its
+#: bound is k²·0.15 − 2k·(climbing speed) − Δ_max: 8.6 m/s² at rest (k = 8 /s, Δ_max = 1), so
+#: a slow climb meets a row that does not bind, but a climb faster than (k²·0.15 − Δ_max)/2k,
+#: 0.54 m/s, meets one that binds at once (a step in the command)
 CEILING_BAND = 0.15
 
 
