@@ -4,15 +4,16 @@ Run: ``python benchmarks/bench_hard_cost.py [--seed S] [--cases N] [--rounds R]`
 ``bench_avoidance`` times one scene (the Section 3.2 O1 case with two more obstacles). This
 script times the setting of the hard campaign's success target instead: the cases of one
 seed that have three obstacles, under the campaign's own settings (Table III, the 0.1 kg
-load error, 12 s at 1 ms, and under ``law = "cbf"`` its speed limit, refuges and escapes:
-the law the campaign runs). Each case is run, through the compiled loop alone (as
+load error, 12 s at 1 ms, and under ``law = "cbf"`` its speed limit, ceiling, refuges and
+escapes: the law the campaign runs). Each case is run, through the compiled loop alone (as
 ``bench_avoidance.loop_only``), as
 
 - ``plain``: its obstacle-free twin under the plain regulator (the baseline of the target);
 - ``monitored``: the case's obstacles present, avoidance off (the scene's geometry and the
   clearance logs, no law);
 - ``guarded``: the guarded law;
-- ``filter``: the barrier filter without refuges (hence without escapes);
+- ``filter``: the barrier filter without refuges (hence without escapes), its speed limit
+  and ceiling kept;
 - ``campaign``: the barrier filter as the campaign runs it.
 
 The runs alternate, case by case, in each of ``R`` rounds (``bench_avoidance.median_loop``);

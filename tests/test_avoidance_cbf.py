@@ -32,11 +32,12 @@ ROBOT = cr.load_robot("icasbot")
 RATE, MARGIN, ACCEL_ERROR, R_EE = 4.0, 0.005, 0.8, 0.05
 
 
-def _avoid(speed_limit=None):
+def _avoid(speed_limit=None, ceiling_gap=None, gravity=(0.0, 0.0, 9.81)):
     a = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
                           law="cbf", barrier_rate=RATE, barrier_margin=MARGIN,
-                          barrier_accel_error=ACCEL_ERROR, speed_limit=speed_limit)  # fmt: skip
-    return a.pack(R_EE)
+                          barrier_accel_error=ACCEL_ERROR, speed_limit=speed_limit,
+                          ceiling_gap=ceiling_gap)  # fmt: skip
+    return a.pack(R_EE, True, ROBOT.anchors, np.asarray(gravity))
 
 
 def _rows(X, Xd, obstacle, robot=ROBOT):
@@ -545,10 +546,7 @@ def test_the_speed_limit_stops_the_fall_that_keeps_a_cable_barrier():
 
 
 def _ceiling(gap, gravity=(0.0, 0.0, 9.81)):
-    a = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
-                          law="cbf", barrier_rate=RATE, barrier_accel_error=ACCEL_ERROR,
-                          ceiling_gap=gap)  # fmt: skip
-    return a.pack(R_EE, True, ROBOT.anchors, np.asarray(gravity))
+    return _avoid(ceiling_gap=gap, gravity=gravity)
 
 
 def test_the_ceiling_lies_the_gap_below_the_lowest_anchor_along_gravity():
