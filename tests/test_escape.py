@@ -192,3 +192,36 @@ def test_a_choice_is_spread_over_control_steps_one_way_each_and_its_chain_is_cle
     for (a, ad), b in zip(legs, [*vias, goal], strict=True):
         assert way(a, ad, b)
     assert not way(X, Xd, goal)  # the goal itself was blocked from the stall
+
+
+@pytest.mark.parametrize("ceiling", [True, False])
+def test_a_via_pose_above_the_ceiling_is_refused_and_below_it_kept(ceiling):
+    from cablerobot.core import refuge
+    from cablerobot.core.control import control_work
+
+    sc = _base().with_changes(obstacles=(Obstacle.static([0.4, 0.4, 0.9], 0.02),))
+    if not ceiling:
+        sc = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, ceiling_gap=None))
+    ci = sc.core_inputs(True)
+    n = sc.robot.n_cables
+    rw, ew, cw = (
+        refuge.refuge_work(n, ci.avoid.refuge_step),
+        escape.escape_work(n, 1),
+        control_work(n),
+    )
+    ew.centers[0] = [0.4, 0.4, 0.9]  # the obstacle as at the stall: far from every via here
+    goal = np.array([0.0, 0.0, 0.3, 0, 0, 0])
+    W = np.zeros(6)
+    # the campaign's ceiling: 8 cm below the anchors' plane (z down), rest from 1.6 cm below
+    # it (Δ_max / k²); a via 5 cm below the anchors' plane is above it, one 15 cm below not
+    top = sc.robot.anchors[:, 2].max()
+    for depth, under in ((0.05, False), (0.15, True)):
+        base = np.array([0.0, 0.0, top + depth, 0, 0, 0])
+        got = escape._usable_via(W, base, np.zeros(3), goal, ci.model_hat, ci.dist, ci.avoid,
+                                 ci.obstacles.radius, rw, ew, cw)  # fmt: skip
+        np.testing.assert_array_equal(W[:3], base[:3])
+        # held statically at both depths (the check below the ceiling is the one that differs)
+        assert refuge.holds_statically(
+            W, ci.model_hat, ci.dist, refuge.REFUGE_TENSION * ci.avoid.tension_floor, rw, cw
+        )
+        assert got == (under or not ceiling), depth

@@ -117,11 +117,25 @@ def _crossing(refuge_horizon=None):
     )  # fmt: skip
 
 
-def test_the_lattice_is_usable_where_the_model_holds_it_with_twice_the_floor():
+def _rest_height(sc):
+    """Least depth below the anchors' plane (z down) where ``sc``'s ceiling row admits rest,
+    the ceiling's gap plus Δ_max / k² (the row at v = 0, ż = 0), by hand; −inf without one."""
+    av = sc.avoidance
+    if av.ceiling_gap is None:
+        return -np.inf
+    top = sc.robot.anchors[:, 2].max()
+    return top + av.ceiling_gap + av.barrier_accel_error / av.barrier_rate**2
+
+
+@pytest.mark.parametrize("ceiling", [True, False])
+def test_the_lattice_is_usable_where_the_model_holds_it_with_twice_the_floor(ceiling):
     sc = _crossing()
+    if not ceiling:
+        sc = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, ceiling_gap=None))
     rw, _, _ = _plan(sc)
     floor = sc.avoidance.tension_floor
     model = sc.robot
+    below = 0
     for c in range(rw.poses.shape[0]):
         P = rw.poses[c]
         centre = sc.goal if c < rw.offsets.shape[0] else sc.start
@@ -134,8 +148,26 @@ def test_the_lattice_is_usable_where_the_model_holds_it_with_twice_the_floor():
         except cr.errors.PoseError:
             assert not rw.usable[c]
             continue
-        assert rw.usable[c] == (T.min() >= refuge.REFUGE_TENSION * floor), c
+        held = T.min() >= refuge.REFUGE_TENSION * floor
+        rests = P[2] >= _rest_height(sc) - 1e-12
+        below += held and not rests
+        assert rw.usable[c] == (held and rests), c
     assert 0 < rw.usable.sum() < rw.poses.shape[0]  # the check cuts somewhere here
+    # the goal lies 0.36 m down and the lattice reaches 0.3 m up from it: held poses above the
+    # campaign's ceiling exist, so the ceiling's part of the check is met here, not vacuous
+    assert (below > 0) == ceiling
+
+
+def test_the_ceiling_admits_rest_from_its_rows_rest_height_down():
+    sc = _crossing()
+    av = sc.core_inputs(True).avoid
+    z = _rest_height(sc)
+    for dz, rests in ((-1e-6, False), (1e-6, True), (-0.05, False), (0.2, True)):
+        assert refuge.rests_below_ceiling(np.array([0.0, 0.0, z + dz]), av) == rests, dz
+    # and where no ceiling is set, everywhere
+    off = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, ceiling_gap=None))
+    av_off = off.core_inputs(True).avoid
+    assert refuge.rests_below_ceiling(np.array([0.0, 0.0, -1.0]), av_off)
 
 
 def test_a_clear_goal_is_kept_and_a_swept_one_gives_way_to_the_nearest_clear_refuge():

@@ -16,8 +16,9 @@ every ``PLAN_EVERY`` control steps, while no refuge is kept):
    (:mod:`cablerobot.core.predicted_way`).
 2. **Via poses**: among the poses of a lattice around the position at the stall (spacing
    ``ESCAPE_STEP``, 5 × 5 × 5 points, the goal's orientation), in order of
-   ``‖via − x‖ + ‖goal − via‖``, the first that the model holds statically with every tension
-   at least ``REFUGE_TENSION`` tension floors, that keeps ``margin`` from every obstacle, and to
+   ``‖via − x‖ + ‖goal − via‖``, the first that the ceiling (if set) lets the robot rest at,
+   that the model holds statically with every tension at least ``REFUGE_TENSION`` tension
+   floors, that keeps ``margin`` from every obstacle, and to
    which the way (from the state at the stall) and from which the way on to the goal (from
    rest) are clear. Where none is, a chain of two: from each via reached (cheapest first) the
    same lattice round it, for a second via whose ways from the first and on to the goal are
@@ -56,7 +57,7 @@ import numpy as np
 from numba import njit
 
 from .predicted_way import WayWork, part_clearances, way_clear, way_work
-from .refuge import REFUGE_TENSION, holds_statically, lattice_offsets
+from .refuge import REFUGE_TENSION, holds_statically, lattice_offsets, rests_below_ceiling
 
 #: end-effector speed below which it counts as at rest [m/s]
 STALL_SPEED = 0.01
@@ -154,9 +155,12 @@ def _shifted_pose(W, base, offset, X_goal):
 @njit(cache=True, _nrt=False)
 def _usable_via(W, base, offset, X_goal, model_hat, dist, avoid, radius, rw, ew, cw):
     """``W`` ← ``base`` shifted by ``offset`` (the goal's orientation); whether the model holds
-    it statically (every tension ≥ ``REFUGE_TENSION`` floors) and it keeps the margin from the
+    it statically (every tension ≥ ``REFUGE_TENSION`` floors), the ceiling lets it rest there
+    (:func:`~cablerobot.core.refuge.rests_below_ceiling`) and it keeps the margin from the
     obstacles as they were at the stall."""
     _shifted_pose(W, base, offset, X_goal)
+    if not rests_below_ceiling(W, avoid):
+        return False
     if not holds_statically(W, model_hat, dist, REFUGE_TENSION * avoid.tension_floor, rw, cw):
         return False
     ww = ew.way

@@ -11,7 +11,8 @@ end-effector: a pose on the far side of the obstacle's path leaves that path no 
 
 A refuge is a pose of a fixed lattice around the goal and the start (the goal's orientation)
 that the robot holds statically (its tensions, by the controller's own distribution, at least
-``REFUGE_TENSION`` times the tension floor) and that an obstacle's predicted sweep leaves
+``REFUGE_TENSION`` times the tension floor), that the filter's ceiling, if set, lets it rest at
+(:func:`rests_below_ceiling`), and that an obstacle's predicted sweep leaves
 clear. The prediction is the obstacle's present velocity held over a horizon ``H``: obstacle
 ``j`` sweeps the segment ``c_j → c_j + H v_j``, and a pose's *sweep clearance* is the least
 distance of its end-effector sphere and cable segments to every swept segment, less the radii.
@@ -46,7 +47,7 @@ class RefugeWork(NamedTuple):
     goal_tips: np.ndarray  #: (n, 3) the attachment points at the goal, world frame [m]
     poses: np.ndarray  #: (2k, 6) the lattice: the goal, then the start, shifted by each offset
     tips: np.ndarray  #: (2k, n, 3) the attachment points at each pose, world frame [m]
-    usable: np.ndarray  #: (2k,) bool, the pose is held with every tension ≥ the refuge's
+    usable: np.ndarray  #: (2k,) bool, below the ceiling and held with tensions ≥ the refuge's
     goal_dist: np.ndarray  #: (2k,) each pose's distance to the goal [m] (part of its cost)
     chosen: np.ndarray  #: (1,) int64, the refuge steered to (−1: the goal; −2: lattice unset)
     cable: CableState  #: scratch of the lattice's static check
@@ -171,10 +172,30 @@ def holds_statically(X, model_hat, dist, t_low, rw, cw):
 
 
 @njit(cache=True, _nrt=False)
-def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
+def rests_below_ceiling(p, avoid):
+    """Whether the barrier filter's ceiling lets the robot rest with its end-effector at ``p``
+    (world frame [m]): ``h = ĝ·p − c ≥ Δ_max / k²``, where the ceiling's row
+    (:func:`cablerobot.core.avoidance_cbf.ceiling_row_into`) admits the command ``v = 0``.
+    True where no ceiling is set.
+
+    Why: a refuge or via pose above that height is one the ceiling holds the robot away from;
+    steering to it leaves the robot pressed against the ceiling short of its target.
+    """
+    c = avoid.ceiling
+    if not c < np.inf:
+        return True
+    down = avoid.down
+    h = down[0] * p[0] + down[1] * p[1] + down[2] * p[2] - c
+    k = avoid.barrier_rate
+    return k * k * h >= avoid.barrier_accel_error
+
+
+@njit(cache=True, _nrt=False)
+def _set_lattice(X_goal, X_start, model_hat, dist, avoid, rw, cw):
     """The lattice of ``rw`` around ``X_goal`` and ``X_start``: each pose (the goal's
-    orientation), its attachment points, and whether the controller's model holds it with
-    every tension ≥ ``REFUGE_TENSION · floor``."""
+    orientation), its attachment points, and whether it is usable: below the ceiling
+    (:func:`rests_below_ceiling`) and held by the controller's model with every tension
+    ≥ ``REFUGE_TENSION`` tension floors."""
     cs = rw.cable
     offsets = rw.offsets
     zero = rw.zero
@@ -187,7 +208,8 @@ def _set_lattice(X_goal, X_start, model_hat, dist, floor, rw, cw):
             X[k] = X_goal[k]
         for k in range(3):
             X[k] = (X_goal[k] if c < k_off else X_start[k]) + offsets[c % k_off, k]
-        rw.usable[c] = holds_statically(X, model_hat, dist, REFUGE_TENSION * floor, rw, cw)
+        held = holds_statically(X, model_hat, dist, REFUGE_TENSION * avoid.tension_floor, rw, cw)
+        rw.usable[c] = held and rests_below_ceiling(X, avoid)
         attachment_points_into(X, cs.R, model_hat.attachments, rw.tips[c])
         e0, e1, e2 = X[0] - X_goal[0], X[1] - X_goal[1], X[2] - X_goal[2]
         rw.goal_dist[c] = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
@@ -215,7 +237,7 @@ def plan_target(X, X_goal, X_start, model_hat, dist, avoid, geometry, radius, rw
         Scratch (the loop's; its feedback linearization at this step comes after).
     """
     if rw.chosen[0] == -2:
-        _set_lattice(X_goal, X_start, model_hat, dist, avoid.tension_floor, rw, cw)
+        _set_lattice(X_goal, X_start, model_hat, dist, avoid, rw, cw)
         rw.chosen[0] = -1
     H, margin, r_ee = avoid.refuge_horizon, avoid.refuge_margin, avoid.ee_radius
     anchors, centers, vel = model_hat.anchors, geometry.centers, geometry.velocities
