@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from cablerobot.core import avoidance_guarded as avg
@@ -120,9 +120,14 @@ def test_dodge_fades_out_as_the_closest_approach_arrives():
 
 
 @given(vec, vec, st.floats(0.01, 1.0))
+# an offset whose squares are subnormal: its plain norm is 0.13 % off
+@example(np.zeros(3), np.array([0.0, 0.0, 1.738248433144444e-161]), 1.0)
+# and one whose squares vanish: still inside, still moved
+@example(np.zeros(3), np.array([3e-170, 0.0, -4e-170]), 0.5)
 def test_keep_outside_moves_an_inner_point_radially_onto_the_sphere(c, p, radius):
     out = np.array(avg.keep_outside(tuple(c), tuple(p), radius))
-    d = np.linalg.norm(p - c)
+    s = np.abs(p - c).max()
+    d = s * np.linalg.norm((p - c) / s) if s > 0 else 0.0  # the offset's length, scaled
     if d >= radius or d == 0.0:
         np.testing.assert_array_equal(out, p)  # outside (or at the centre): unchanged
     else:

@@ -46,6 +46,9 @@ from .scene import segment_distance
 from .vec3 import axpy, cross, dot, norm, scale, sub, unit, vec
 
 FALL_LIMIT = 2.0
+#: below this length [m] the squares of an offset's components may be subnormal
+#: (:func:`keep_outside` then rescales it before taking its norm)
+TINY_OFFSET = 1e-150
 
 
 class Threats(NamedTuple):
@@ -154,7 +157,18 @@ def keep_outside(center, point, radius):
     """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
     d = sub(point, center)
     nd = norm(d)
-    if nd >= radius or nd == 0.0:
+    if nd < TINY_OFFSET:
+        # the squares of so short an offset are subnormal or vanish, and its norm is off by up
+        # to 0.1 % or zero: its direction is taken from it scaled by its largest component
+        s = max(abs(d[0]), abs(d[1]), abs(d[2]))
+        if s == 0.0:
+            return point  # at the centre: no direction to push along
+        e = (d[0] / s, d[1] / s, d[2] / s)
+        ne = norm(e)
+        if s * ne >= radius:
+            return point
+        return axpy(radius / ne, e, center)
+    if nd >= radius:
         return point  # nd = 0: no direction to push along; the caller's tangent already moved it
     return axpy(radius / nd, d, center)
 
