@@ -158,18 +158,19 @@ def keep_outside(center, point, radius):
     d = sub(point, center)
     nd = norm(d)
     if nd < TINY_OFFSET:
-        # the squares of so short an offset are subnormal or vanish, and its norm is off by up
-        # to 0.1 % or zero: its direction is taken from it scaled by its largest component
+        # the squares of so short an offset are subnormal or vanish, so its norm is inexact
+        # (0.13 % off at 1.7e-161 m) or zero: it is scaled by its largest component first
         s = max(abs(d[0]), abs(d[1]), abs(d[2]))
         if s == 0.0:
-            return point  # at the centre: no direction to push along
+            # at the centre: no direction to push along; the caller's tangent already moved it
+            return point
         e = (d[0] / s, d[1] / s, d[2] / s)
         ne = norm(e)
         if s * ne >= radius:
             return point
         return axpy(radius / ne, e, center)
     if nd >= radius:
-        return point  # nd = 0: no direction to push along; the caller's tangent already moved it
+        return point
     return axpy(radius / nd, d, center)
 
 
