@@ -1,13 +1,14 @@
 """Where the barrier filter's control step spends its time, part by part.
 
-Run: ``python benchmarks/bench_filter_parts.py``. The states of ``bench_avoidance``'s
-three-obstacle run under the barrier filter (``law = "cbf"``, 10 000 steps of 1 ms) are
-replayed through the control step's parts, each stage adding one part to the one before:
+Run: ``python benchmarks/bench_filter_parts.py [--hard-seed S] [--rounds R]``. The states of
+``bench_avoidance``'s three-obstacle run under the barrier filter (``law = "cbf"``, 10 000
+steps of 1 ms) are replayed through the control step's parts, each stage adding one part to
+the one before:
 
 0. the cable state and the scene's geometry (what monitoring the obstacles needs);
 1. the main signal (Eq. (5)) and the test whether an obstacle is near;
 2. the filter's nominal command: the guarded law's signals without their guard;
-3. its barrier rows and the speed row;
+3. its barrier rows, the speed row and the ceiling's (where set);
 4. the acceleration-error estimate's shift of the command and rows;
 5. the feedback linearization of the command (Eq. (6));
 6. the test whether it breaks a row or the floor;
@@ -17,8 +18,15 @@ and, for reference, stage 0 with the plain regulator's control (the main signal 
 feedback linearization). Each stage is a compiled loop over all the states (no plant, no log),
 timed as the median of rounds in which the stages alternate; a part's cost is the difference of
 two stages. The loop's own per-step figures are ``bench_avoidance``'s.
+
+``--hard-seed S`` replays instead the states of the hard campaign's three-obstacle cases of
+seed ``S`` (as ``bench_hard_cost`` draws them), each under the campaign's own settings; a
+stage's time is then the sum over the cases of its median, per state of all of them. The
+replay steers to the goal throughout: where a campaign run steered to a refuge or a via pose,
+the command replayed is not the one the run sent, but its parts are the same work.
 """
 
+import argparse
 import dataclasses
 import statistics
 import time
@@ -36,7 +44,7 @@ from cablerobot.core.avoidance import (
     main_signal_into,
     must_give_way,
 )
-from cablerobot.core.avoidance_cbf import barrier_rows_into, speed_row_into
+from cablerobot.core.avoidance_cbf import barrier_rows_into, ceiling_row_into, speed_row_into
 from cablerobot.core.avoidance_guarded import guarded_input_into
 from cablerobot.core.avoidance_threat import ramp
 from cablerobot.core.control import feedback_linearization_into
@@ -49,7 +57,7 @@ from cablerobot.core.kinematics import cable_state_into
 from cablerobot.core.scene import scene_geometry_rotated_into
 
 STAGES = ("cable state and geometry", "main signal, near test", "nominal: guarded signals",
-          "barrier and speed rows", "acceleration-error shift", "feedback linearization",
+          "barrier, speed and ceiling rows", "acceleration-error shift", "feedback linearization",
           "row and floor test", "give-way QP")  # fmt: skip
 #: the reference stage: geometry and the plain regulator's control
 PLAIN = len(STAGES)
@@ -80,6 +88,7 @@ def _terms_in_parts(X, Xd, X0, goal, model, obstacles, avoid, geometry, cs, work
                                     geometry, avoid, work.limits, work.bounds, work.weights,
                                     n_bound)  # fmt: skip
         n_bound = speed_row_into(Xd, avoid, work.limits, work.bounds, work.weights, n_bound)
+        n_bound = ceiling_row_into(X, Xd, avoid, work.limits, work.bounds, work.weights, n_bound)
     if stage >= 4 and avoid.observer_time > 0.0:
         d = nearest_distance(X, geometry.centers, geometry.dist, avoid.ee_on, avoid.cables_on)
         w = ramp(avoid.safety_radius - d, 0.0, avoid.observer_band)
@@ -160,43 +169,65 @@ def _replay(Xs, Xds, dt, X0, model, dist, goal, K, obstacles, avoid, lw, stage, 
     return acc
 
 
-def main():
-    three = three_obstacles()
-    sc = three.with_changes(avoidance=dataclasses.replace(three.avoidance, law="cbf"))
+def _scene_runs(sc, counts):
+    """The states of ``sc``'s run under the barrier filter, checked against the filter, and
+    the ``_replay`` arguments of each stage (in the order of ``STAGES``, then ``PLAIN``)."""
     res = cr.simulate(sc, warn=False)
     Xs, Xds = np.ascontiguousarray(res.X), np.ascontiguousarray(res.Xd)
     ci = sc.core_inputs(True)
     lw = integrator.loop_work(sc.robot.n_cables, len(sc.obstacles), ci.avoid.refuge_step)
-    n = Xs.shape[0]
     mine = integrator.loop_work(sc.robot.n_cables, len(sc.obstacles), ci.avoid.refuge_step).avoid
     assert _check_parts(Xs, Xds, sc.dt, sc.start, ci.model_hat, sc.goal, ci.K, ci.obstacles,
                         ci.avoid, lw, mine), "the parts replayed are the filter's own"  # fmt: skip
-    print(f"{n} states of the barrier filter's run; us per state, median of 21 rounds "
-          "(the stages alternating)")  # fmt: skip
-    counts = np.zeros(3, np.int64)
     runs = []
     for stage in [*range(len(STAGES)), PLAIN]:
         args = (Xs, Xds, sc.dt, sc.start, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
                 ci.avoid, lw, stage, counts)  # fmt: skip
         _replay(*args)  # compile or load the cache
         runs.append(args)
-    times = [[] for _ in runs]
-    for _ in range(21):
-        for args, ts in zip(runs, times, strict=True):
-            counts[:] = 0
-            t0 = time.perf_counter()
-            _replay(*args)
-            ts.append(1e6 * (time.perf_counter() - t0) / n)
-    med = [statistics.median(ts) for ts in times]
+    return Xs.shape[0], runs
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    hard_help = ("replay the hard campaign's three-obstacle cases of this seed (of 40 drawn, "
+                 "its settings and law) instead of bench_avoidance's scene")  # fmt: skip
+    ap.add_argument("--hard-seed", type=int, default=None, help=hard_help)
+    ap.add_argument("--rounds", type=int, default=21, help="rounds (default 21)")
+    args = ap.parse_args()
+    if args.hard_seed is None:
+        three = three_obstacles()
+        scenes = [three.with_changes(avoidance=dataclasses.replace(three.avoidance, law="cbf"))]
+        what = "the barrier filter's run"
+    else:
+        from cablerobot import campaign_hard as ch
+
+        cases = [c for c in ch.draw_cases(40, seed=args.hard_seed) if len(c.obstacles) == 3]
+        scenes = [ch.case_scenario(c, "cbf") for c in cases]
+        what = f"the hard campaign's {len(scenes)} three-obstacle cases of seed {args.hard_seed}"
+    counts = np.zeros(3, np.int64)
+    scene_runs = [_scene_runs(sc, counts) for sc in scenes]
+    n = sum(k for k, _ in scene_runs)
+    print(f"{n} states of {what}; us per state, median of {args.rounds} rounds "
+          "(the stages alternating)")  # fmt: skip
+    n_stage = len(STAGES) + 1
+    times = [[[] for _ in range(n_stage)] for _ in scene_runs]
+    for _ in range(args.rounds):
+        for (_, runs), ts in zip(scene_runs, times, strict=True):
+            for stage_args, t in zip(runs, ts, strict=True):
+                t0 = time.perf_counter()
+                _replay(*stage_args)
+                t.append(time.perf_counter() - t0)
+    med = [1e6 * sum(statistics.median(ts[st]) for ts in times) / n for st in range(n_stage)]
     for stage, name in enumerate(STAGES):
         part = "" if stage == 0 else f" ({med[stage] - med[stage - 1]:+.2f})"
         print(f"{stage} {name}: {med[stage]:.2f}{part}")
     t_filter, t_plain = med[len(STAGES) - 1], med[PLAIN]
     print(f"geometry and the plain regulator's control: {t_plain:.2f}; the filter's control "
           f"adds {t_filter - t_plain:.2f}")  # fmt: skip
-    args = runs[len(STAGES) - 1]
     counts[:] = 0
-    _replay(*args)
+    for _, runs in scene_runs:
+        _replay(*runs[len(STAGES) - 1])
     print(f"near an obstacle at {counts[0] / n:.0%} of the states, giving way at "
           f"{counts[1] / n:.0%}, {counts[2] / max(counts[0], 1):.1f} rows each")  # fmt: skip
 
