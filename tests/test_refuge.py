@@ -8,7 +8,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import cablerobot as cr
-from cablerobot.core import refuge, scene
+from cablerobot.core import avoidance_cbf, refuge, scene
 from cablerobot.core.control import control_work
 from cablerobot.obstacles import Obstacle
 
@@ -163,11 +163,11 @@ def test_the_ceiling_admits_rest_from_its_rows_rest_height_down():
     av = sc.core_inputs(True).avoid
     z = _rest_height(sc)
     for dz, rests in ((-1e-6, False), (1e-6, True), (-0.05, False), (0.2, True)):
-        assert refuge.rests_below_ceiling(np.array([0.0, 0.0, z + dz]), av) == rests, dz
+        assert avoidance_cbf.rests_below_ceiling(np.array([0.0, 0.0, z + dz]), av) == rests, dz
     # and where no ceiling is set, everywhere
     off = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, ceiling_gap=None))
     av_off = off.core_inputs(True).avoid
-    assert refuge.rests_below_ceiling(np.array([0.0, 0.0, -1.0]), av_off)
+    assert avoidance_cbf.rests_below_ceiling(np.array([0.0, 0.0, -1.0]), av_off)
 
 
 def test_a_clear_goal_is_kept_and_a_swept_one_gives_way_to_the_nearest_clear_refuge():

@@ -266,13 +266,10 @@ def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
     plane the cables lie flat, the tensions for a given wrench grow without bound, and in
     hard-campaign runs the cable was struck there.
     """
-    c = avoid.ceiling
-    if not c < np.inf:
-        return q
-    down = avoid.down
-    h = down[0] * X[0] + down[1] * X[1] + down[2] * X[2] - c
+    h = ceiling_height(X, avoid)
     if not h < CEILING_BAND:
-        return q
+        return q  # also where no ceiling is set (h = inf)
+    down = avoid.down
     h_dot = down[0] * Xd[0] + down[1] * Xd[1] + down[2] * Xd[2]
     for a in range(3):
         limits[q, a] = 0.0 - down[a]
@@ -281,3 +278,31 @@ def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
     bounds[q] = 2.0 * k * h_dot + k * k * h - avoid.barrier_accel_error
     weights[q] = BARRIER_WEIGHT
     return q + 1
+
+
+@njit(cache=True, inline="always")
+def ceiling_height(p, avoid):
+    """``h = ĝ·p − c``, how far the point ``p`` (world frame [m]) lies below the ceiling of
+    :func:`ceiling_row_into` (negative above it; inf where no ceiling is set)."""
+    c = avoid.ceiling
+    if not c < np.inf:
+        return np.inf
+    down = avoid.down
+    return down[0] * p[0] + down[1] * p[1] + down[2] * p[2] - c
+
+
+@njit(cache=True, _nrt=False)
+def rests_below_ceiling(p, avoid):
+    """Whether the ceiling's row (:func:`ceiling_row_into`) lets the robot rest with its
+    end-effector at ``p`` (world frame [m]): at ``ẋ = 0`` it admits the command ``v = 0``
+    where ``k² h ≥ Δ_max``, ``h ≥ Δ_max / k²``. True where no ceiling is set.
+
+    Why: a refuge or via pose (:mod:`cablerobot.core.refuge`, :mod:`cablerobot.core.escape`)
+    above that height is one the ceiling holds the robot away from; steering to it leaves the
+    robot pressed against the ceiling short of its target.
+    """
+    h = ceiling_height(p, avoid)
+    if h == np.inf:
+        return True
+    k = avoid.barrier_rate
+    return k * k * h >= avoid.barrier_accel_error

@@ -56,8 +56,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .avoidance_cbf import rests_below_ceiling
 from .predicted_way import WayWork, part_clearances, way_clear, way_work
-from .refuge import REFUGE_TENSION, holds_statically, lattice_offsets, rests_below_ceiling
+from .refuge import REFUGE_TENSION, holds_statically, lattice_offsets
 
 #: end-effector speed below which it counts as at rest [m/s]
 STALL_SPEED = 0.01
@@ -156,7 +157,7 @@ def _shifted_pose(W, base, offset, X_goal):
 def _usable_via(W, base, offset, X_goal, model_hat, dist, avoid, radius, rw, ew, cw):
     """``W`` ← ``base`` shifted by ``offset`` (the goal's orientation); whether the model holds
     it statically (every tension ≥ ``REFUGE_TENSION`` floors), the ceiling lets it rest there
-    (:func:`~cablerobot.core.refuge.rests_below_ceiling`) and it keeps the margin from the
+    (:func:`~cablerobot.core.avoidance_cbf.rests_below_ceiling`) and it keeps the margin from the
     obstacles as they were at the stall."""
     _shifted_pose(W, base, offset, X_goal)
     if not rests_below_ceiling(W, avoid):

@@ -11,11 +11,12 @@ end-effector: a pose on the far side of the obstacle's path leaves that path no 
 
 A refuge is a pose of a fixed lattice around the goal and the start (the goal's orientation)
 that the robot holds statically (its tensions, by the controller's own distribution, at least
-``REFUGE_TENSION`` times the tension floor), that the filter's ceiling, if set, lets it rest at
-(:func:`rests_below_ceiling`), and that an obstacle's predicted sweep leaves
-clear. The prediction is the obstacle's present velocity held over a horizon ``H``: obstacle
-``j`` sweeps the segment ``c_j → c_j + H v_j``, and a pose's *sweep clearance* is the least
-distance of its end-effector sphere and cable segments to every swept segment, less the radii.
+``REFUGE_TENSION`` times the tension floor), that the filter's ceiling, if set, lets it rest
+at (:func:`~cablerobot.core.avoidance_cbf.rests_below_ceiling`), and that an obstacle's
+predicted sweep leaves clear. The prediction is the obstacle's present velocity held over a
+horizon ``H``: obstacle ``j`` sweeps the segment ``c_j → c_j + H v_j``, and a pose's *sweep
+clearance* is the least distance of its end-effector sphere and cable segments to every swept
+segment, less the radii.
 At every ``PLAN_EVERY`` control steps the goal's sweep clearance is checked; where it is below
 the refuge margin the nominal command steers to the refuge that keeps the margin and lies
 nearest, in the sum of its distances to the goal and to the present position; a refuge once
@@ -28,6 +29,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .avoidance_cbf import rests_below_ceiling
 from .control import feedback_linearization_call
 from .kinematics import CableState, cable_state_buffers, cable_state_call
 from .linalg import min_of
@@ -172,30 +174,11 @@ def holds_statically(X, model_hat, dist, t_low, rw, cw):
 
 
 @njit(cache=True, _nrt=False)
-def rests_below_ceiling(p, avoid):
-    """Whether the barrier filter's ceiling lets the robot rest with its end-effector at ``p``
-    (world frame [m]): ``h = ĝ·p − c ≥ Δ_max / k²``, where the ceiling's row
-    (:func:`cablerobot.core.avoidance_cbf.ceiling_row_into`) admits the command ``v = 0``.
-    True where no ceiling is set.
-
-    Why: a refuge or via pose above that height is one the ceiling holds the robot away from;
-    steering to it leaves the robot pressed against the ceiling short of its target.
-    """
-    c = avoid.ceiling
-    if not c < np.inf:
-        return True
-    down = avoid.down
-    h = down[0] * p[0] + down[1] * p[1] + down[2] * p[2] - c
-    k = avoid.barrier_rate
-    return k * k * h >= avoid.barrier_accel_error
-
-
-@njit(cache=True, _nrt=False)
 def _set_lattice(X_goal, X_start, model_hat, dist, avoid, rw, cw):
     """The lattice of ``rw`` around ``X_goal`` and ``X_start``: each pose (the goal's
     orientation), its attachment points, and whether it is usable: below the ceiling
-    (:func:`rests_below_ceiling`) and held by the controller's model with every tension
-    ≥ ``REFUGE_TENSION`` tension floors."""
+    (:func:`~cablerobot.core.avoidance_cbf.rests_below_ceiling`) and held by the controller's
+    model with every tension ≥ ``REFUGE_TENSION`` tension floors."""
     cs = rw.cable
     offsets = rw.offsets
     zero = rw.zero
