@@ -14,12 +14,13 @@ from cablerobot.core import avoidance as av
 from cablerobot.core.avoidance_cbf import (
     BARRIER_WEIGHT,
     CEILING_BAND,
+    CEILING_WEIGHT,
     barrier_rows_into,
     ceiling_row_into,
     speed_row_into,
 )
 from cablerobot.core.control import feedback_linearization
-from cablerobot.core.give_way import give_way
+from cablerobot.core.give_way import PENALTY_WEIGHT, give_way
 from cablerobot.core.kinematics import cable_state
 from cablerobot.core.rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrix
 from cablerobot.core.scene import scene_geometry
@@ -572,7 +573,7 @@ def test_the_ceiling_row_keeps_its_second_order_condition(h, climb, seed):
     Xd = np.array([*rng.uniform(-0.3, 0.3, 2), climb, 0.0, 0.0, 0.0])
     E, b, w = np.zeros((1, 6)), np.zeros(1), np.zeros(1)
     assert ceiling_row_into(X, Xd, avoid, E, b, w, 0) == 1
-    assert w[0] == BARRIER_WEIGHT
+    assert w[0] == CEILING_WEIGHT
     v = rng.normal(scale=3.0, size=6)
     v += (b[0] - E[0] @ v - rng.uniform(0.0, 2.0)) * E[0] / (E[0] @ E[0])  # admitted
     delta = rng.normal(size=3)
@@ -627,3 +628,58 @@ def test_the_ceiling_keeps_a_robot_chased_from_below_off_the_anchors_plane(tmp_p
     r = cr.simulate(again, warn=False)
     assert not r.summary["obstacles"]["collided"]
     assert r.X[:, 2].min() > 0.08 - 0.01  # kept within the barrier's give of the ceiling
+
+
+def _pressed_rows(ceiling_weight):
+    """The end-effector 5 mm under the ceiling at rest, an obstacle 1 cm under its sphere
+    rising at 0.3 m/s: the ceiling's row and the clearance's, which no command keeps both."""
+    avoid = _ceiling(0.08)
+    X = np.array([0.0, 0.0, 0.085, 0.0, 0.0, 0.0])
+    Xd = np.zeros(6)
+    E, b, w = np.zeros((2, 6)), np.zeros(2), np.zeros(2)
+    assert ceiling_row_into(X, Xd, avoid, E, b, w, 0) == 1
+    w[0] = ceiling_weight
+    c = X[:3] + np.array([0.0, 0.0, R_EE + 0.02 + MARGIN + 0.01])
+    Eo, bo, wo, _ = _rows(X, Xd, Obstacle.moving(c, [0.0, 0.0, -0.3], 0.02))
+    E[1], b[1], w[1] = Eo[0], bo[0], wo[0]  # the end-effector's row (the cables' are far)
+    return X, Xd, E, b, w
+
+
+@pytest.mark.parametrize("ceiling_weight", [CEILING_WEIGHT, BARRIER_WEIGHT])
+def test_the_ceiling_gives_way_before_a_clearance(ceiling_weight):
+    # in z (down) the rows read: up-acceleration ≤ b_c (ceiling), ≥ −b_o (clearance), and
+    # −b_o > b_c. The penalised QP splits the conflict as the weights stand: with the
+    # ceiling's own weight the clearance's row breaks by about w_c / (w_c + w_o) of it (1 %),
+    # with the clearances' weight by half (how the ceiling weighed before)
+    X, Xd, E, b, w = _pressed_rows(ceiling_weight)
+    np.testing.assert_allclose(E[:, :3], [[0, 0, -1], [0, 0, 1]], atol=1e-12)
+    conflict = -b[1] - b[0]
+    assert conflict > 1.0  # m/s², a real conflict
+    model = ROBOT.model(1.0)
+    u = np.zeros(6)
+    T_u, tau_u, ok, res_u = feedback_linearization(X, Xd, u, model, EXACT)
+    _, S, bias = cable_state(X, Xd, model.anchors, model.attachments)
+    W = np.diag([1.0, 1, 1, 9, 9, 9])
+    v, T, _, changed, ok, _ = give_way(X, Xd, u, T_u, tau_u, res_u, model, EXACT, 1.0, W, E, b,
+                                        w, 2, S, bias)  # fmt: skip
+    assert ok and changed and T.min() >= 1.0 - 1e-9
+    broken = E @ v - b  # > 0: by how much each row is broken [m/s²]
+    share = w[0] / (w[0] + w[1])
+    assert broken[1] == pytest.approx(share * conflict, rel=0.05)
+    assert broken[0] == pytest.approx((1 - share) * conflict, rel=0.05)
+
+
+def test_a_command_breaking_only_the_ceiling_gives_way():
+    # the give-way is called where a kept row is broken: the ceiling's weighs less than a
+    # clearance's, more than the nominal command's approach rows, which never call it
+    avoid = _ceiling(0.08)
+    work = av.avoidance_workspace(1, 6)
+    X = np.array([0.0, 0.0, 0.085, 0.0, 0.0, 0.0])
+    assert ceiling_row_into(X, np.zeros(6), avoid, work.limits, work.bounds, work.weights, 0) == 1
+    T_u = np.full(6, 20.0)  # well above the floor
+    work.u[:] = 0.0
+    work.u[2] = -5.0  # straight up, into the ceiling
+    assert work.limits[0] @ work.u > work.bounds[0]
+    assert av.must_give_way(avoid, True, T_u, work, 1)
+    work.weights[0] = PENALTY_WEIGHT  # an approach row's: never a reason to give way
+    assert not av.must_give_way(avoid, True, T_u, work, 1)

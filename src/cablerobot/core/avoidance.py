@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from .accel_observer import compensate_into, nearest_distance
-from .avoidance_cbf import BARRIER_WEIGHT, barrier_rows_into, ceiling_row_into, speed_row_into
+from .avoidance_cbf import KEPT_WEIGHT, barrier_rows_into, ceiling_row_into, speed_row_into
 from .avoidance_guarded import Threats, guarded_input_into, threat_buffers
 from .avoidance_paper import paper_input_into
 from .avoidance_threat import ramp
@@ -246,7 +246,7 @@ def must_give_way(avoid, near, T_u, work, n_bound):
     if min_of(T_u) < avoid.tension_floor:
         return True
     return avoid.law == LAW_CBF and breaks_rows(work.u, work.limits, work.bounds, work.weights,
-                                                n_bound, BARRIER_WEIGHT)  # fmt: skip
+                                                n_bound, KEPT_WEIGHT)  # fmt: skip
 
 
 @njit(cache=True, inline="always")

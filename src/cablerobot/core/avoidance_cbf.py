@@ -72,6 +72,11 @@ Where a ceiling is set, one more row keeps the end-effector below it (:func:`cei
 relative degree two, like the clearances): a barrier met by an obstacle that rises under the
 end-effector, or along a cable towards its anchor, pushes the robot up, and a suspended robot
 pushed up reaches the anchors' plane, where its cables lie flat and no command keeps them clear.
+The ceiling is a bound the filter sets itself, not an obstacle: its row weighs
+``CEILING_WEIGHT``, a hundredth of a clearance's, so that where the two cannot both be kept
+with the tension floor the QP breaks the ceiling's row by about 99 % of the conflict and the
+clearance's by 1 % (with equal weights each broke by half; in hard-campaign runs a robot
+pressed against the ceiling by a rising obstacle was then struck).
 """
 
 import numpy as np
@@ -83,6 +88,13 @@ from .vec3 import cross, dot, norm, sub, vec
 #: guarded law weigh PENALTY_WEIGHT): large, so that a barrier gives way only where it cannot
 #: be kept together with the tension floor
 BARRIER_WEIGHT = 1.0e4
+#: weight of the ceiling's row: well above the command's and its approach rows', well below a
+#: clearance's, so that where the ceiling and a clearance cannot both be kept with the tension
+#: floor the ceiling, a bound the filter sets itself, gives way before a clearance does
+CEILING_WEIGHT = 1.0e2
+#: the least weight of a row the filter keeps (barrier, speed and ceiling rows); the nominal
+#: command's approach rows weigh less and never call for the give-way
+KEPT_WEIGHT = CEILING_WEIGHT
 #: the ceiling's row is written only within this height below it [m]. At the band's edge its
 #: bound is k²·0.15 − 2k·(climbing speed) − Δ_max: 8.6 m/s² at rest (k = 8 /s, Δ_max = 1), so
 #: a slow climb meets a row that does not bind, but a climb faster than (k²·0.15 − Δ_max)/2k,
@@ -259,7 +271,8 @@ def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
 
         −ĝ·v ≤ 2k ĝ·ẋ + k² h − Δ_max.
 
-    The row is written only where ``h < CEILING_BAND`` and a ceiling is set (``c`` finite).
+    The row is written only where ``h < CEILING_BAND`` and a ceiling is set (``c`` finite),
+    with the weight ``CEILING_WEIGHT`` (it gives way before a clearance's row).
 
     Why: on a suspended robot, up is where a clearance's barrier sends the end-effector when an
     obstacle rises under it or along a cable towards the cable's anchor; near the anchors'
@@ -276,7 +289,7 @@ def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
         limits[q, 3 + a] = 0.0
     k = avoid.barrier_rate
     bounds[q] = 2.0 * k * h_dot + k * k * h - avoid.barrier_accel_error
-    weights[q] = BARRIER_WEIGHT
+    weights[q] = CEILING_WEIGHT
     return q + 1
 
 
