@@ -21,16 +21,23 @@ from cablerobot.core.refuge import PLAN_EVERY
 from cablerobot.obstacles import Obstacle
 
 
-def loop_only(scenario, avoidance):
-    """A call of the compiled loop alone for ``scenario`` (no summary, no verdict)."""
+def loop_args(scenario, avoidance):
+    """The compiled loop's arguments for ``scenario``, from rest at its start, as
+    :func:`cablerobot.core.integrator.run_closed_loop` takes them; and the core inputs."""
     import numpy as np
-
-    from cablerobot.core import integrator
 
     sc = scenario
     ci = sc.core_inputs(avoidance)
     args = (sc.start, np.zeros(6), ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
             ci.avoid, ci.loop)  # fmt: skip
+    return args, ci
+
+
+def loop_only(scenario, avoidance):
+    """A call of the compiled loop alone for ``scenario`` (no summary, no verdict)."""
+    from cablerobot.core import integrator
+
+    args, _ = loop_args(scenario, avoidance)
     return lambda: integrator.run_closed_loop(*args)
 
 

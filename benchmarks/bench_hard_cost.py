@@ -32,7 +32,7 @@ import argparse
 import dataclasses
 import statistics
 
-from bench_avoidance import loop_only, median_loop
+from bench_avoidance import loop_args, loop_only, median_loop
 
 from cablerobot import campaign_hard as ch
 
@@ -42,16 +42,12 @@ VARIANTS = ("plain", "monitored", "guarded", "filter", "campaign")
 def ring_only(scenario, avoidance):
     """A call of the compiled loop for ``scenario`` as the campaign's batch makes it: one row
     of logs and the running extremes, both made here once and reused at every call."""
-    import numpy as np
-
     from cablerobot.core import integrator
     from cablerobot.core.logs import extremes_buffers, log_buffers
 
-    sc = scenario
-    ci = sc.core_inputs(avoidance)
+    args, ci = loop_args(scenario, avoidance)
     logs = log_buffers(1, ci.plant.anchors.shape[0], ci.obstacles.radius.shape[0])
-    args = (sc.start, np.zeros(6), ci.plant, ci.model_hat, ci.dist, sc.goal, ci.K, ci.obstacles,
-            ci.avoid, ci.loop, logs, extremes_buffers())  # fmt: skip
+    args = (*args, logs, extremes_buffers())
     return lambda: integrator.run_closed_loop_into(*args)
 
 

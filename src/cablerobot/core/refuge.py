@@ -191,6 +191,8 @@ def _set_lattice(X_goal, X_start, model_hat, dist, avoid, rw, cw):
             X[k] = X_goal[k]
         for k in range(3):
             X[k] = (X_goal[k] if c < k_off else X_start[k]) + offsets[c % k_off, k]
+        # the static check runs for every pose, usable or not: its cable state gives the
+        # rotation cs.R that the attachment points below are computed with
         held = holds_statically(X, model_hat, dist, REFUGE_TENSION * avoid.tension_floor, rw, cw)
         rw.usable[c] = held and rests_below_ceiling(X, avoid)
         attachment_points_into(X, cs.R, model_hat.attachments, rw.tips[c])
