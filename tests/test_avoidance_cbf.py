@@ -562,17 +562,25 @@ def test_the_ceiling_lies_the_gap_below_the_lowest_anchor_along_gravity():
     assert _avoid().ceiling == np.inf  # none by default
 
 
+#: the bound the ceiling's row has at rest at the band's edge, below which it is written [m/s²]
+CEILING_EDGE = RATE**2 * CEILING_BAND - ACCEL_ERROR
+
+
 @settings(max_examples=50, deadline=None)
-@given(st.floats(0.0, CEILING_BAND * 0.99), st.floats(-1.0, 1.0), st.integers(0, 2**32 - 1))
-def test_the_ceiling_row_keeps_its_second_order_condition(h, climb, seed):
+@given(st.floats(0.0, 4 * CEILING_BAND), st.floats(-1.0, 1.0), st.integers(0, 2**32 - 1))
+def test_the_ceiling_row_keeps_its_second_order_condition(h, h_dot, seed):
     # the row E·v ≤ b admits only commands under which ḧ + 2k ḣ + k² h ≥ 0 for every
-    # acceleration error ‖Δ‖ ≤ Δ_max, ḧ taken by central differences of the height itself
+    # acceleration error ‖Δ‖ ≤ Δ_max, ḧ taken by central differences of the height itself;
+    # where it is left out, the bound it would have (by hand) admits every command of up to
+    # CEILING_EDGE towards the ceiling
     rng = np.random.default_rng(seed)
     avoid = _ceiling(0.08)
     X = np.array([*rng.uniform(-0.1, 0.1, 2), 0.08 + h, 0.0, 0.0, 0.0])
-    Xd = np.array([*rng.uniform(-0.3, 0.3, 2), climb, 0.0, 0.0, 0.0])
+    Xd = np.array([*rng.uniform(-0.3, 0.3, 2), h_dot, 0.0, 0.0, 0.0])
     E, b, w = np.zeros((1, 6)), np.zeros(1), np.zeros(1)
-    assert ceiling_row_into(X, Xd, avoid, E, b, w, 0) == 1
+    if ceiling_row_into(X, Xd, avoid, E, b, w, 0) == 0:
+        assert 2 * RATE * h_dot + RATE**2 * h - ACCEL_ERROR >= CEILING_EDGE
+        return
     assert w[0] == CEILING_WEIGHT
     v = rng.normal(scale=3.0, size=6)
     v += (b[0] - E[0] @ v - rng.uniform(0.0, 2.0)) * E[0] / (E[0] @ E[0])  # admitted
@@ -591,11 +599,36 @@ def test_the_ceiling_row_keeps_its_second_order_condition(h, climb, seed):
 
 def test_the_ceiling_row_is_left_out_far_below_it_and_without_one():
     E, b, w = np.zeros((1, 6)), np.zeros(1), np.zeros(1)
-    Xd = np.array([0.0, 0.0, -0.5, 0.0, 0.0, 0.0])
+    rest = np.zeros(6)
     deep = np.array([0.0, 0.0, 0.08 + CEILING_BAND + 1e-3, 0.0, 0.0, 0.0])
-    assert ceiling_row_into(deep, Xd, _ceiling(0.08), E, b, w, 0) == 0
-    assert ceiling_row_into(deep, Xd, _ceiling(0.2), E, b, w, 0) == 1
-    assert ceiling_row_into(deep, Xd, _avoid(), E, b, w, 0) == 0
+    assert ceiling_row_into(deep, rest, _ceiling(0.08), E, b, w, 0) == 0
+    assert ceiling_row_into(deep, rest, _ceiling(0.2), E, b, w, 0) == 1
+    assert ceiling_row_into(deep, rest, _avoid(), E, b, w, 0) == 0
+    # climbing at 0.5 m/s the row is written there already: its bound is near binding
+    climb = np.array([0.0, 0.0, -0.5, 0.0, 0.0, 0.0])
+    assert ceiling_row_into(deep, climb, _ceiling(0.08), E, b, w, 0) == 1
+    assert b[0] < 0.5 * CEILING_EDGE
+    assert ceiling_row_into(deep, climb, _avoid(), E, b, w, 0) == 0
+
+
+@pytest.mark.parametrize("speed", [0.0, 0.1, 0.3, 0.6, 1.0, 1.5])
+def test_the_ceiling_row_switches_on_without_a_step(speed):
+    # a climb at constant speed towards the ceiling, sampled every 0.1 mm of height: at the
+    # first sample where the row is written its bound is the edge's (to the sample's spacing),
+    # whatever the speed, so the row never binds the moment it appears. Written instead
+    # within a fixed band below the ceiling (CEILING_BAND), it met a climb faster than
+    # (k² band − Δ_max) / 2k, 0.2 m/s here, with a bound already negative
+    avoid = _ceiling(0.08)
+    Xd = np.array([0.0, 0.0, -speed, 0.0, 0.0, 0.0])
+    E, b, w = np.zeros((1, 6)), np.zeros(1), np.zeros(1)
+    step = 1e-4
+    for h in np.arange(1.0, 0.0, -step):
+        if ceiling_row_into(np.array([0.0, 0.0, 0.08 + h, 0, 0, 0]), Xd, avoid, E, b, w, 0):
+            break
+    else:
+        pytest.fail("the row was never written")
+    assert CEILING_EDGE - RATE**2 * step <= b[0] < CEILING_EDGE
+    assert h >= CEILING_BAND - step  # the faster the climb, the further below the ceiling
 
 
 @pytest.mark.parametrize("gap", [-0.01, float("nan"), "high"])

@@ -95,10 +95,12 @@ CEILING_WEIGHT = 1.0e2
 #: the least weight of a row the filter keeps (barrier, speed and ceiling rows); the nominal
 #: command's approach rows weigh less and never call for the give-way
 KEPT_WEIGHT = CEILING_WEIGHT
-#: the ceiling's row is written only within this height below it [m]. At the band's edge its
-#: bound is k²·0.15 − 2k·(climbing speed) − Δ_max: 8.6 m/s² at rest (k = 8 /s, Δ_max = 1), so
-#: a slow climb meets a row that does not bind, but a climb faster than (k²·0.15 − Δ_max)/2k,
-#: 0.54 m/s, meets one that binds at once (a step in the command)
+#: the ceiling's row is written where its bound is below the one it has at rest this far
+#: below the ceiling [m]: k²·0.15 − Δ_max, 8.6 m/s² (k = 8 /s, Δ_max = 1). A climb meets the
+#: row with that bound whatever its speed (0.15 m below the ceiling at rest, 0.40 m at
+#: 1 m/s), so that the row never binds the moment it appears. Written within a fixed 0.15 m
+#: instead, it met a climb faster than (k²·0.15 − Δ_max)/2k, 0.54 m/s, with a bound already
+#: binding: a step in the command
 CEILING_BAND = 0.15
 
 
@@ -271,8 +273,10 @@ def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
 
         −ĝ·v ≤ 2k ĝ·ẋ + k² h − Δ_max.
 
-    The row is written only where ``h < CEILING_BAND`` and a ceiling is set (``c`` finite),
-    with the weight ``CEILING_WEIGHT`` (it gives way before a clearance's row).
+    The row is written only where a ceiling is set (``c`` finite) and its bound is below
+    ``k² CEILING_BAND − Δ_max``, the bound it has at rest ``CEILING_BAND`` below the ceiling: a
+    climb, however fast, meets it with that bound, never binding at once. Its weight is
+    ``CEILING_WEIGHT`` (it gives way before a clearance's row).
 
     Why: on a suspended robot, up is where a clearance's barrier sends the end-effector when an
     obstacle rises under it or along a cable towards the cable's anchor; near the anchors'
@@ -280,15 +284,18 @@ def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
     hard-campaign runs the cable was struck there.
     """
     h = ceiling_height(X, avoid)
-    if not h < CEILING_BAND:
-        return q  # also where no ceiling is set (h = inf)
+    if h == np.inf:
+        return q  # no ceiling set
     down = avoid.down
     h_dot = down[0] * Xd[0] + down[1] * Xd[1] + down[2] * Xd[2]
+    k = avoid.barrier_rate
+    bound = 2.0 * k * h_dot + k * k * h - avoid.barrier_accel_error
+    if not bound < k * k * CEILING_BAND - avoid.barrier_accel_error:
+        return q
     for a in range(3):
         limits[q, a] = 0.0 - down[a]
         limits[q, 3 + a] = 0.0
-    k = avoid.barrier_rate
-    bounds[q] = 2.0 * k * h_dot + k * k * h - avoid.barrier_accel_error
+    bounds[q] = bound
     weights[q] = CEILING_WEIGHT
     return q + 1
 
