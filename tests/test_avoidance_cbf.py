@@ -615,8 +615,9 @@ def test_the_ceiling_row_is_left_out_far_below_it_and_without_one():
 def test_the_ceiling_row_switches_on_without_a_step(speed):
     # a climb at constant speed towards the ceiling, sampled every 0.1 mm of height: at the
     # first sample where the row is written its bound is the edge's (to the sample's spacing),
-    # whatever the speed, so the row never binds the moment it appears. Written instead
-    # within a fixed band below the ceiling (CEILING_BAND), it met a climb faster than
+    # whatever the speed, so that as it appears it admits every command of up to that much
+    # towards the ceiling. Written instead within a fixed band below the ceiling
+    # (CEILING_BAND), it met a climb faster than
     # (k² band − Δ_max) / 2k, 0.2 m/s here, with a bound already negative
     avoid = _ceiling(0.08)
     Xd = np.array([0.0, 0.0, -speed, 0.0, 0.0, 0.0])

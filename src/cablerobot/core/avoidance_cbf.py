@@ -98,9 +98,9 @@ KEPT_WEIGHT = CEILING_WEIGHT
 #: the ceiling's row is written where its bound is below the one it has at rest this far
 #: below the ceiling [m]: k²·0.15 − Δ_max, 8.6 m/s² (k = 8 /s, Δ_max = 1). A climb meets the
 #: row with that bound whatever its speed (0.15 m below the ceiling at rest, 0.40 m at
-#: 1 m/s), so that the row never binds the moment it appears. Written within a fixed 0.15 m
-#: instead, it met a climb faster than (k²·0.15 − Δ_max)/2k, 0.54 m/s, with a bound already
-#: binding: a step in the command
+#: 1 m/s): as it appears it binds only a command of more than 8.6 m/s² towards the ceiling.
+#: Written within a fixed 0.15 m instead, it met a climb faster than (k²·0.15 − Δ_max)/2k,
+#: 0.54 m/s, with a bound already negative: a step in the command
 CEILING_BAND = 0.15
 
 
@@ -275,8 +275,9 @@ def ceiling_row_into(X, Xd, avoid, limits, bounds, weights, q):
 
     The row is written only where a ceiling is set (``c`` finite) and its bound is below
     ``k² CEILING_BAND − Δ_max``, the bound it has at rest ``CEILING_BAND`` below the ceiling: a
-    climb, however fast, meets it with that bound, never binding at once. Its weight is
-    ``CEILING_WEIGHT`` (it gives way before a clearance's row).
+    climb, however fast, meets it with that bound, so that as it appears it binds only a
+    command pushing that hard towards the ceiling. Its weight is ``CEILING_WEIGHT`` (it gives
+    way before a clearance's row).
 
     Why: on a suspended robot, up is where a clearance's barrier sends the end-effector when an
     obstacle rises under it or along a cable towards the cable's anchor; near the anchors'
