@@ -616,9 +616,9 @@ def test_the_ceiling_row_switches_on_without_a_step(speed):
     # a climb at constant speed towards the ceiling, sampled every 0.1 mm of height: at the
     # first sample where the row is written its bound is the edge's (to the sample's spacing),
     # whatever the speed, so that as it appears it admits every command of up to that much
-    # towards the ceiling. Written instead within a fixed band below the ceiling
-    # (CEILING_BAND), it met a climb faster than
-    # (k² band − Δ_max) / 2k, 0.2 m/s here, with a bound already negative
+    # towards the ceiling; by hand it appears 2 v / k further below than at rest. Written
+    # instead within a fixed band below the ceiling (CEILING_BAND), it met a climb faster
+    # than (k² band − Δ_max) / 2k, 0.2 m/s here, with a bound already negative
     avoid = _ceiling(0.08)
     Xd = np.array([0.0, 0.0, -speed, 0.0, 0.0, 0.0])
     E, b, w = np.zeros((1, 6)), np.zeros(1), np.zeros(1)
@@ -629,7 +629,7 @@ def test_the_ceiling_row_switches_on_without_a_step(speed):
     else:
         pytest.fail("the row was never written")
     assert CEILING_EDGE - RATE**2 * step <= b[0] < CEILING_EDGE
-    assert h >= CEILING_BAND - step  # the faster the climb, the further below the ceiling
+    assert h == pytest.approx(CEILING_BAND + 2 * speed / RATE, abs=2 * step)
 
 
 @pytest.mark.parametrize("gap", [-0.01, float("nan"), "high"])
