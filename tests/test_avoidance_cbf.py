@@ -604,7 +604,8 @@ def test_the_ceiling_row_is_left_out_far_below_it_and_without_one():
     assert ceiling_row_into(deep, rest, _ceiling(0.08), E, b, w, 0) == 0
     assert ceiling_row_into(deep, rest, _ceiling(0.2), E, b, w, 0) == 1
     assert ceiling_row_into(deep, rest, _avoid(), E, b, w, 0) == 0
-    # climbing at 0.5 m/s the row is written there already: its bound is near binding
+    # climbing at 0.5 m/s the row is written there already, its bound below half the edge's
+    # (here negative: the climb must brake)
     climb = np.array([0.0, 0.0, -0.5, 0.0, 0.0, 0.0])
     assert ceiling_row_into(deep, climb, _ceiling(0.08), E, b, w, 0) == 1
     assert b[0] < 0.5 * CEILING_EDGE
