@@ -22,7 +22,7 @@ from cablerobot.mujoco_validation import MujocoPlant
 
 def ours(sc):
     plant = sc.robot.model(sc.payload)
-    model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
+    model_hat = sc.robot.model(sc.assumed_payload, mass=sc.assumed_mass)
     args = (sc.start, np.zeros(6), plant, model_hat, sc.distribution(), sc.goal,
             sc.regulator.gain(), sc.packed_obstacles(), sc.packed_avoidance(True),
             sc.loop())  # fmt: skip

@@ -154,7 +154,7 @@ def test_guarded_rows_hold_at_the_command_so_the_give_way_starts_without_a_jump(
                           Obstacle.moving([0.3, 0.0, 0.2], [-0.1, 0.0, 0.0], 0.025)))  # fmt: skip
     sc = sc.with_changes(avoidance=dataclasses.replace(sc.avoidance, law="guarded"))
     avoid, K = sc.packed_avoidance(True), sc.regulator.gain()
-    model = r.model(sc.model_payload)
+    model = r.model(sc.assumed_payload)
     rng = np.random.default_rng(11)
     checked = 0
     for k in range(60):

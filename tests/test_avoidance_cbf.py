@@ -645,6 +645,21 @@ def test_a_ceiling_needs_an_up():
         _ceiling(0.08, gravity=(0.0, 0.0, 0.0))
 
 
+def test_a_ceiling_over_an_end_is_refused_by_name():
+    av = AvoidanceSettings(safety_radius=0.25, alpha=1.0, weights=LQRSettings(10.0, 30.0, 1.0),
+                           law="cbf", ceiling_gap=0.08)  # fmt: skip
+    # IPAnema 1 has anchors at z = 0 and z = 2 (gravity −z): its lowest anchor lies under the
+    # workspace, so a ceiling 8 cm below it (z = −0.08) has the home pose, z = 1, 1.08 m above
+    sc = cr.load_scenario("ipanema1-regulation")
+    with pytest.raises(cr.ConfigError, match=r"ceiling_gap: the start lies 1\.08 m above"):
+        sc.with_changes(avoidance=av)
+    # ICaSbot (z down, anchors at z = 0): a goal 5 cm below the anchors is 3 cm above it
+    ic = cr.load_scenario("sec32-ee-o1")
+    with pytest.raises(cr.ConfigError, match=r"ceiling_gap: the goal lies 0\.03 m above"):
+        ic.with_changes(avoidance=av, goal=[0.0, 0.0, 0.05, 0, 0, 0])
+    assert ic.with_changes(avoidance=av).avoidance.ceiling_gap == 0.08  # its ends lie below
+
+
 def test_the_ceiling_keeps_a_robot_chased_from_below_off_the_anchors_plane(tmp_path):
     # a saved hard-campaign case: a crossing obstacle rises under the end-effector at 0.3 m/s;
     # its barrier pushes the robot up to the anchors' plane (z = 0), where cable 6 is struck

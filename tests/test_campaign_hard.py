@@ -41,7 +41,7 @@ def test_a_hard_case_is_judged_against_its_obstacle_free_twin(hard_cases):
     sc = ch.case_scenario(hard_cases[0])
     free = cr.simulate(sc.with_changes(obstacles=()), warn=False)
     assert row["free_final_error"] == free.summary["final_position_error_norm"]
-    assert sc.payload == pytest.approx(sc.model_payload + 0.1)
+    assert sc.payload == pytest.approx(sc.assumed_payload + 0.1)
     ok = not row["collided"] and row["final_error"] <= row["free_final_error"] + 0.01
     assert row["success"] == (ok and row["status"] == "ok")
 

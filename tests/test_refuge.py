@@ -144,7 +144,7 @@ def test_the_lattice_is_usable_where_the_model_holds_it_with_twice_the_floor(cei
         # the choice's cost term kept with the lattice: the pose's distance to the goal
         assert rw.goal_dist[c] == pytest.approx(np.linalg.norm(P[:3] - sc.goal[:3]), abs=1e-15)
         try:
-            T = model.static_tensions(P, sc.model_payload)
+            T = model.static_tensions(P, sc.assumed_payload)
         except cr.errors.PoseError:
             assert not rw.usable[c]
             continue
@@ -267,5 +267,5 @@ def test_a_redundant_robot_gets_its_lattice_from_its_own_tension_distribution():
     assert rw.chosen[0] == -1  # the goal is clear
     assert rw.usable.sum() > 0
     for c in np.flatnonzero(rw.usable):
-        T = sc.robot.static_tensions(rw.poses[c], sc.model_payload)
+        T = sc.robot.static_tensions(rw.poses[c], sc.assumed_payload)
         assert T.min() >= refuge.REFUGE_TENSION * av.tension_floor - 1e-9

@@ -18,7 +18,7 @@ def test_section_31_final_points(sec31, name, qz):
     assert r.ok and r.t[-1] == pytest.approx(10.0)
     # oracle: steady-state sag of a known-load mismatch, Δm g / (m̂ k_pz), k_pz = √(q_z / r_z)
     m_true = sc.robot.mass + sc.payload
-    m_hat = sc.model_mass + sc.model_payload
+    m_hat = sc.assumed_mass + sc.assumed_payload
     sag = (m_true - m_hat) * 9.81 / (m_hat * np.sqrt(qz / 0.1))
     assert r.X[-1, 2] - sc.goal[2] == pytest.approx(sag, abs=2e-4)
     # the paper's Eq. (19) within 1 mm in every coordinate
@@ -34,7 +34,7 @@ def test_section_31_velocity_and_acceleration_start_and_end(sec31):
     # the first sample's acceleration is the step response of Eq. (5): the plant obeys
     # D Ẍ = D̂ u + ĝ̂ − ĝ with u = −K e(0), ĝ = −m g and g = +9.81 ẑ (z down)
     u0 = -sc.regulator.gain() @ np.concatenate([sc.start - sc.goal, np.zeros(6)])
-    m_true, m_hat = sc.robot.mass + sc.payload, sc.model_mass + sc.model_payload
+    m_true, m_hat = sc.robot.mass + sc.payload, sc.assumed_mass + sc.assumed_payload
     a0 = (m_hat * u0[:3] + (m_true - m_hat) * np.array([0, 0, 9.81])) / m_true
     np.testing.assert_allclose(r.Xdd[0, :3], a0, rtol=1e-9, atol=1e-12)
 

@@ -52,7 +52,7 @@ def evaluate(
     violation of the ``static`` constraint (no run is made).
     """
     try:
-        model = None if model_knows else scenario.model_payload
+        model = None if model_knows else scenario.assumed_payload
         r = simulate(scenario, payload=payload, model_payload=model, warn=False)
     except PoseError as exc:
         if "statically infeasible" not in str(exc):

@@ -170,7 +170,7 @@ def simulate(scenario):
             "plant: MuJoCo validation drives the cables by tension (plant = 'tension')"
         )
     plant = MujocoPlant(sc.robot, sc.payload, sc.dt)
-    model_hat = sc.robot.model(sc.model_payload, mass=sc.model_mass)
+    model_hat = sc.robot.model(sc.assumed_payload, mass=sc.assumed_mass)
     K = sc.regulator.gain()
     dist = sc.distribution()
     plant.set_state(sc.start, np.zeros(6))

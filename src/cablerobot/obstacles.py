@@ -182,7 +182,8 @@ class AvoidanceSettings:
         barrier like the clearances' (None: no ceiling). For suspended robots (every anchor
         above the workspace): a clearance's barrier pushes the end-effector away from an
         obstacle that rises under it or along a cable, and up ends at the anchors' plane, where
-        the cables lie flat.
+        the cables lie flat. A :class:`~cablerobot.scenario.Scenario` whose start or goal lies
+        above the ceiling is refused (``ConfigError``).
     refuge_horizon : float
         Barrier filter only: ``H``, how far ahead it predicts each obstacle's sweep (its present
         velocity held) to choose where its nominal command steers [s] (0: always the goal).

@@ -57,9 +57,13 @@ class Scenario:
     payload : float
         Point mass the plant carries at the end-effector's centre [kg].
     model_payload : float, optional
-        Payload the controller's model assumes [kg]; default ``payload`` (known load).
+        Payload the controller's model assumes [kg]; default ``payload`` (known load). Left
+        unset it stays None and follows ``payload`` through :meth:`with_changes`; the value
+        in use is :attr:`assumed_payload`.
     model_mass : float, optional
-        End-effector mass the controller's model assumes [kg]; default the robot's.
+        End-effector mass the controller's model assumes [kg]; default the robot's. Left
+        unset it stays None and follows the robot; the value in use is
+        :attr:`assumed_mass`.
     plant : {"tension", "motor"}
         ``"tension"`` (default, the paper's Eq. (7)): the motors' inner loop realises the
         commanded tensions. ``"motor"``: the controller's torques drive the drums' inertia and
@@ -149,10 +153,12 @@ class Scenario:
                 f"duration: {self.duration} s is shorter than one step dt = {self.dt} s"
             )
         set_("payload", as_float(self.payload, "payload", nonnegative=True))
-        mp = self.payload if self.model_payload is None else self.model_payload
-        set_("model_payload", as_float(mp, "model_payload", nonnegative=True))
-        mm = self.robot.mass if self.model_mass is None else self.model_mass
-        set_("model_mass", as_float(mm, "model_mass", positive=True))
+        # None stays None, as control_period's does: resolved here, a changed payload or robot
+        # (with_changes, a sweep) kept the old value and turned a known load into a model error
+        if self.model_payload is not None:
+            set_("model_payload", as_float(self.model_payload, "model_payload", nonnegative=True))
+        if self.model_mass is not None:
+            set_("model_mass", as_float(self.model_mass, "model_mass", positive=True))
         if self.plant not in PLANTS:
             raise ConfigError(f"plant: must be one of {sorted(PLANTS)}, got {self.plant!r}")
         if not isinstance(self.regulator, LQRSettings | PDSettings):
@@ -192,6 +198,8 @@ class Scenario:
                 raise ConfigError(f"obstacles[{j}]: expected an Obstacle, got {ob!r}")
         if self.avoidance is not None and not isinstance(self.avoidance, AvoidanceSettings):
             raise ConfigError(f"avoidance: expected AvoidanceSettings, got {self.avoidance!r}")
+        if self.avoidance is not None and self.avoidance.ceiling_gap is not None:
+            self._check_below_ceiling()
         if self.obstacles:
             ee, cab = clearances(
                 self.start, 0.0, self.robot.anchors, self.robot.attachments,
@@ -214,6 +222,37 @@ class Scenario:
     def n_steps(self) -> int:
         """Number of integration steps."""
         return round(self.duration / self.dt)
+
+    def _check_below_ceiling(self):
+        """Raise where the start or the goal lies above the barrier filter's ceiling.
+
+        The ceiling (``avoidance.ceiling_gap`` below the lowest anchor, along gravity) is for
+        suspended robots, whose anchors all lie above the workspace. On a robot with anchors
+        below it too (fully constrained: IPAnema 1) the lowest anchor lies under the
+        workspace, and the ceiling's row would push the end-effector down near every obstacle.
+        """
+        avoid = self.packed_avoidance()
+        for label in ("start", "goal"):
+            p = getattr(self, label)[:3]
+            h = float(np.dot(avoid.down, p)) - avoid.ceiling
+            if h < 0.0:
+                raise ConfigError(
+                    f"ceiling_gap: the {label} lies {-h:.4g} m above the ceiling, "
+                    f"{self.avoidance.ceiling_gap:g} m below the lowest anchor along gravity; "
+                    "a ceiling is for suspended robots, with every anchor above the workspace"
+                )
+
+    @property
+    def assumed_payload(self) -> float:
+        """Payload the controller's model assumes [kg]: ``model_payload``, or ``payload`` if
+        unset (a known load)."""
+        return self.payload if self.model_payload is None else self.model_payload
+
+    @property
+    def assumed_mass(self) -> float:
+        """End-effector mass the controller's model assumes [kg]: ``model_mass``, or the
+        robot's if unset."""
+        return self.robot.mass if self.model_mass is None else self.model_mass
 
     @property
     def hold(self) -> float:
@@ -278,7 +317,7 @@ class Scenario:
         ``avoidance`` as in :meth:`packed_avoidance`."""
         return CoreInputs(
             plant=self.robot.model(self.payload),
-            model_hat=self.robot.model(self.model_payload, mass=self.model_mass),
+            model_hat=self.robot.model(self.assumed_payload, mass=self.assumed_mass),
             dist=self.distribution(),
             K=self.regulator.gain(),
             obstacles=self.packed_obstacles(),

@@ -54,7 +54,9 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
              f"duration = {_num(sc.duration)}", f"dt = {_num(sc.dt)}"]  # fmt: skip
     if sc.control_period is not None:
         lines.append(f"control_period = {_num(sc.control_period)}")
-    lines += ["", "[payload]", f"plant = {_num(sc.payload)}", f"model = {_num(sc.model_payload)}"]
+    lines += ["", "[payload]", f"plant = {_num(sc.payload)}"]
+    if sc.model_payload is not None:
+        lines.append(f"model = {_num(sc.model_payload)}")
     if sc.model_mass is not None:
         lines.append(f"model_mass = {_num(sc.model_mass)}")
     lines += ["", "[controller]"]

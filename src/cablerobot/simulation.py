@@ -213,7 +213,7 @@ def simulate(
     """
     sc = scenario
     if payload is not None:
-        known = sc.model_payload == sc.payload
+        known = sc.assumed_payload == sc.payload
         changes = {"payload": payload}
         if model_payload is not None:
             changes["model_payload"] = model_payload
@@ -381,7 +381,7 @@ def summarize(sc, t, X, Xd, Xdd, T, Tc, tau, omega, status):
         "completed": complete,
         "duration": float(t[-1]),
         "payload": sc.payload,
-        "model_payload": sc.model_payload,
+        "model_payload": sc.assumed_payload,
         "goal": sc.goal.tolist(),
         "final_pose": X[-1].tolist(),
         "final_error": err.tolist(),
