@@ -118,7 +118,7 @@ def test_cable_case_keeps_the_cable_off_the_obstacle(runs):
         sc.goal, on.t[-1], sc.robot.anchors, sc.robot.attachments, sc.packed_obstacles(),
         sc.robot.ee_radius,
     )[1].min()  # fmt: skip
-    assert goal_clear < sc.avoidance.margin
+    assert goal_clear < sc.avoidance.effective_margin
     assert o["min_cable_clearance"] > goal_clear + 0.002
     assert 0.01 < on.summary["final_position_error_norm"] < 0.05
 

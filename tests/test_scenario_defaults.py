@@ -1,4 +1,5 @@
-"""A scenario's model load and model mass, left unset, follow the fields they default to.
+"""Fields left unset follow the fields they default to: a scenario's model load and model
+mass, and the avoidance settings' standoff and cable α.
 
 Resolved at construction, they kept their first values through ``with_changes`` (and so
 through a sweep): a sweep over ``payload`` on a base with a known load became a study of a
@@ -69,3 +70,24 @@ def test_a_written_scenario_keeps_an_unset_model_load_unset(tmp_path):
 def test_the_summary_reports_the_load_in_use():
     sc = cr.load_scenario("sec41-baseline").with_changes(payload=0.4, duration=0.05)
     assert cr.simulate(sc, warn=False).summary["model_payload"] == 0.4
+
+
+def test_unset_avoidance_defaults_follow_the_law_and_alpha():
+    import dataclasses
+
+    from cablerobot.obstacles import CBF_NOMINAL_MARGIN, GUARDED_MARGIN
+
+    av = cr.load_scenario("sec33-moving").avoidance
+    assert av.margin is None and av.alpha_cable is None
+    cbf = dataclasses.replace(av, law="cbf")
+    assert cbf.effective_margin == CBF_NOMINAL_MARGIN
+    assert cbf.pack(0.1).margin == CBF_NOMINAL_MARGIN
+    assert dataclasses.replace(cbf, law="guarded").pack(0.1).margin == GUARDED_MARGIN
+    wider = dataclasses.replace(av, alpha=2.0 * av.alpha)
+    assert wider.pack(0.1).c_alpha_cable == 2.0 * av.alpha
+    # set values are kept whatever the law or alpha
+    fixed = dataclasses.replace(av, margin=0.02, alpha_cable=3.0)
+    moved = dataclasses.replace(fixed, law="cbf", alpha=7.0)
+    assert moved.pack(0.1).margin == 0.02 and moved.pack(0.1).c_alpha_cable == 3.0
+    with pytest.raises(ConfigError, match="margin"):
+        dataclasses.replace(av, margin=-0.01)

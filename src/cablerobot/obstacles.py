@@ -117,7 +117,8 @@ class AvoidanceSettings:
     weights : LQRSettings
         ``Q_o``, ``R_o`` of the temporary set point (Eq. (10)).
     alpha_cable : float, optional
-        ``c_α`` of the cables' ``α_c(d)`` (Eq. (14)); default ``alpha``.
+        ``c_α`` of the cables' ``α_c(d)`` (Eq. (14)); default ``alpha`` (unset it stays None
+        and follows ``alpha``: :attr:`effective_alpha_cable`).
     end_effector, cables : bool
         Which avoidance terms are on.
     t_min : float
@@ -138,6 +139,7 @@ class AvoidanceSettings:
         from every obstacle for the end-effector sphere and the cables [m]. Default
         ``GUARDED_MARGIN`` (3 cm); under ``law = "cbf"`` ``CBF_NOMINAL_MARGIN`` (1.5 cm), since
         the barriers keep the clearance and a wide standoff only holds the robot off its goal.
+        Unset it stays None and follows ``law`` (:attr:`effective_margin`).
     brake_limit : float
         Largest braking (and standoff-wall) acceleration the guarded law commands [m/s²]; the
         wall inside the standoff has stiffness ``brake_limit / margin``.
@@ -235,17 +237,18 @@ class AvoidanceSettings:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
         set_("safety_radius", as_float(self.safety_radius, "safety_radius", positive=True))
         set_("alpha", as_float(self.alpha, "alpha", nonnegative=True))
-        ac = self.alpha if self.alpha_cable is None else self.alpha_cable
-        set_("alpha_cable", as_float(ac, "alpha_cable", nonnegative=True))
+        # alpha_cable and margin left unset stay None and are resolved where they are used:
+        # resolved here, dataclasses.replace(settings, alpha=…) or (…, law="cbf") kept the
+        # old alpha's and the old law's values
+        if self.alpha_cable is not None:
+            set_("alpha_cable", as_float(self.alpha_cable, "alpha_cable", nonnegative=True))
         t_min = as_float(self.t_min, "t_min", positive=True)
         if t_min > 1:
             raise ConfigError(f"t_min: must lie in (0, 1], got {t_min}")
         set_("t_min", t_min)
         set_("d_floor", as_float(self.d_floor, "d_floor", positive=True))
-        margin = self.margin
-        if margin is None:  # the barriers keep the clearance: the nominal law may pass closer
-            margin = CBF_NOMINAL_MARGIN if self.law == "cbf" else GUARDED_MARGIN
-        set_("margin", as_float(margin, "margin", nonnegative=True))
+        if self.margin is not None:
+            set_("margin", as_float(self.margin, "margin", nonnegative=True))
         set_("brake_limit", as_float(self.brake_limit, "brake_limit", positive=True))
         set_("tension_floor", as_float(self.tension_floor, "tension_floor"))
         set_("barrier_rate", as_float(self.barrier_rate, "barrier_rate", positive=True))
@@ -273,6 +276,20 @@ class AvoidanceSettings:
         if not isinstance(self.weights, LQRSettings):
             raise ConfigError("weights: expected LQRSettings (Q_o, R_o)")
 
+    @property
+    def effective_alpha_cable(self) -> float:
+        """The cables' ``c_α`` in use: ``alpha_cable``, or ``alpha`` if unset."""
+        return self.alpha if self.alpha_cable is None else self.alpha_cable
+
+    @property
+    def effective_margin(self) -> float:
+        """The standoff in use [m]: ``margin``, or the law's default if unset
+        (``CBF_NOMINAL_MARGIN`` under ``law = "cbf"``, where the barriers keep the clearance and
+        the nominal law may pass closer; ``GUARDED_MARGIN`` otherwise)."""
+        if self.margin is not None:
+            return self.margin
+        return CBF_NOMINAL_MARGIN if self.law == "cbf" else GUARDED_MARGIN
+
     def pack(self, ee_radius, enabled=True, anchors=None, gravity=None):
         """The core's :class:`~cablerobot.core.avoidance.AvoidSettings`.
 
@@ -294,13 +311,13 @@ class AvoidanceSettings:
             cables_on=bool(enabled and self.cables),
             safety_radius=self.safety_radius,
             c_alpha=self.alpha,
-            c_alpha_cable=self.alpha_cable,
+            c_alpha_cable=self.effective_alpha_cable,
             t_min=self.t_min,
             d_floor=self.d_floor,
             ee_radius=float(ee_radius),
             K_o=self.weights.gain(),
             law=LAWS[self.law],
-            margin=self.margin,
+            margin=self.effective_margin,
             brake_limit=self.brake_limit,
             tension_floor=self.tension_floor,
             alpha_cap=np.inf if self.alpha_cap is None else self.alpha_cap,

@@ -87,11 +87,13 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
                   f"end_effector = {str(a.end_effector).lower()}",
                   f"cables = {str(a.cables).lower()}", f"t_min = {_num(a.t_min)}",
                   f"d_floor = {_num(a.d_floor)}", f"law = {_text(a.law)}",
-                  f"margin = {_num(a.margin)}", f"brake_limit = {_num(a.brake_limit)}",
+                  f"brake_limit = {_num(a.brake_limit)}",
                   f"tension_floor = {_num(a.tension_floor)}",
                   f"command_smoothing = {_num(a.command_smoothing)}"]  # fmt: skip
         if a.alpha_cable is not None:
             lines.append(f"alpha_cable = {_num(a.alpha_cable)}")
+        if a.margin is not None:
+            lines.append(f"margin = {_num(a.margin)}")
         if a.alpha_cap is not None:
             lines.append(f"alpha_cap = {_num(a.alpha_cap)}")
         if a.speed_limit is not None:

@@ -184,7 +184,7 @@ def run_verdict(scenario, result, accuracy=R_E):
         robot = scenario.robot
         ee, cab = clearances(scenario.goal, float(result.t[-1]), robot.anchors, robot.attachments,
                              pack_obstacles(scenario.obstacles), robot.ee_radius)  # fmt: skip
-        margin = scenario.avoidance.margin if scenario.avoidance is not None else 0.0
+        margin = scenario.avoidance.effective_margin if scenario.avoidance is not None else 0.0
         worst = float(min(ee.min(), cab.min()))
         if worst < margin:
             detail = (f"the goal pose keeps only {worst:+.4f} m from an obstacle (keep-out "

@@ -111,7 +111,7 @@ def avoidance_rows(c, runs, label, paper_torque=None, goal_reachable=True):
         if law == "guarded":
             row.verdict = NOT_COMPARABLE
             row.tolerance = "the law's own margin: not a reproduction"
-            margin = 100 * sc.avoidance.margin
+            margin = 100 * sc.avoidance.effective_margin
             row.note = (f"set by the guarded law's {margin:.0f} cm margin (the clearance "
                         f"follows the margin: see the figure); {detail}")  # fmt: skip
         c.rows.append(row)
