@@ -115,3 +115,19 @@ def test_a_collision_where_an_obstacle_covers_an_anchor_is_named(hard_cases, mon
     assert "reaches over a cable anchor by 20.0 mm: no pose avoids it" in text
     # the standard campaign's summary has no such count (its line, no such note)
     assert "anchor_collisions" not in campaign.summarize_campaign([row])
+
+
+@pytest.mark.parametrize("kind", ["standard", "hard"])
+def test_a_robot_the_tasks_do_not_fit_is_refused_not_drawn_forever(kind, monkeypatch):
+    # the campaigns draw ICaSbot's tasks: on CoGiRo (a 0.98 m end-effector sphere) every
+    # obstacle on or next to a path of a few tens of centimetres overlaps the platform at an end
+    from cablerobot import campaign as cs
+
+    module = cs if kind == "standard" else ch
+    monkeypatch.setattr(module, "MAX_MISSES", 20)  # the real limits cost a minute here
+    cogiro = cr.load_robot("cogiro")
+    home = np.asarray(cogiro.home_pose, float)
+    base = module.base_scenario().with_changes(robot=cogiro, start=home, goal=home,
+                                               tension_distribution="auto")  # fmt: skip
+    with pytest.raises(cr.ConfigError, match=r"base: no valid case in 20 draws .* 'cogiro'"):
+        module.draw_cases(3, seed=1, base=base)

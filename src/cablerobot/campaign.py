@@ -18,7 +18,7 @@ import numpy as np
 
 from .batch import simulate_batch
 from .core.scene import clearances
-from .errors import CableRobotError
+from .errors import CableRobotError, ConfigError
 from .obstacles import AvoidanceSettings, Obstacle, pack_obstacles
 from .parallel import pmap, workers
 from .regulator import LQRSettings
@@ -87,6 +87,30 @@ def ends_clear(base, obstacles, a, b, margin):
     return True
 
 
+#: draws in a row that give no case before this campaign's draw gives up. Its draws take a
+#: case about once in 861 (seed 1's first 200 cases; most are rejected at once, their path too
+#: short for the safety sphere), and the longest runs without one in seeds 1–5 were 3755–6037:
+#: 100 000 is 116 times the mean run, which a task box that fits leaves about e⁻¹¹⁶ of the time
+MAX_MISSES = 100_000
+
+
+def check_misses(misses, limit, found, n, base, box, clear):
+    """Raise once ``limit`` draws in a row gave no case (``found`` of ``n`` drawn).
+
+    The campaigns draw ICaSbot's tasks (its task box, 1.5–3.5 cm obstacles, paths of a few
+    tens of centimetres); on a base scenario whose robot they do not fit (an end-effector
+    sphere that every such obstacle overlaps, a box outside its workspace) every draw is
+    rejected, and the draw would never end.
+    """
+    if misses >= limit:
+        raise ConfigError(
+            f"base: no valid case in {limit} draws in a row ({found} of {n} drawn) on "
+            f"robot {base.robot.name!r} (end-effector sphere {base.robot.ee_radius:.3g} m): "
+            f"every start and goal in the task box {box} was infeasible, overlapped an "
+            f"obstacle or kept less than {clear:g} m from one"
+        )
+
+
 def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
     """Draw ``n`` cases; half static, half moving; a fifth exactly on the segment.
 
@@ -100,7 +124,10 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
     base = base or base_scenario()
     RR = base.avoidance.safety_radius
     cases = []
+    misses = 0
     while len(cases) < n:
+        check_misses(misses, MAX_MISSES, len(cases), n, base, f"±{BOX_XY} m × {BOX_Z} m", margin)
+        misses += 1
         i = len(cases)
         a = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
         b = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
@@ -136,6 +163,7 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
         cases.append(
             Case(i, tuple(a), tuple(b), tuple(center), tuple(velocity), offset, moving, radius)
         )
+        misses = 0
     return cases
 
 

@@ -31,7 +31,7 @@ from functools import cache
 import numpy as np
 
 from .batch import simulate_batch
-from .campaign import OUTCOME_FIELDS, _icasbot, ends_clear, run_chunked
+from .campaign import OUTCOME_FIELDS, _icasbot, check_misses, ends_clear, run_chunked
 from .campaign import summarize_campaign as _summarize
 from .core.rotation import rotation_matrix
 from .core.scene import segment_distance
@@ -57,6 +57,11 @@ SPEED_LIMIT = 0.75
 #: near obstacles [m] (the top of the task box lies 0.22 m below it); taken on seeds 3, 4-11,
 #: 18-27 and 31-33 after the flown-up collisions of seeds 31-33 (see the README)
 CEILING_GAP = 0.08
+#: draws in a row that give no case before the draw gives up (most cost an obstacle-free run).
+#: Seed 15's draws take a case about once in 24, and the longest runs without one in seeds 1–5
+#: and 15 were 82–216: 2000 is 83 times the mean run, and on a robot the tasks do not fit the
+#: draw ends in about a minute and a half instead of never
+MAX_MISSES = 2000
 #: the barrier filter's refuge horizon here [s] (an obstacle at the campaign's top speed sweeps
 #: 1 m in it); chosen on the tuning seeds among 3 s, 2 s (4–11) and 1 s (4–7)
 REFUGE_HORIZON = 3.0
@@ -174,7 +179,10 @@ def draw_cases(n, seed=20261214, base=None, clear=END_CLEARANCE):
     base = base or base_scenario()
     robot = base.robot
     cases = []
+    misses = 0
     while len(cases) < n:
+        check_misses(misses, MAX_MISSES, len(cases), n, base, f"±{BOX_XY} m × {BOX_Z} m", clear)
+        misses += 1
         a = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
         b = np.array([*rng.uniform(-BOX_XY, BOX_XY, 2), rng.uniform(*BOX_Z)])
         if np.linalg.norm(b - a) < 0.15:
@@ -199,6 +207,7 @@ def draw_cases(n, seed=20261214, base=None, clear=END_CLEARANCE):
             continue
         if case is not None:
             cases.append(case)
+            misses = 0
     return cases
 
 
