@@ -1,4 +1,4 @@
-"""The project's own tools keep pointing at the code they check."""
+"""The project's own tools keep pointing at the code they check, and run."""
 
 import importlib.util
 from pathlib import Path
@@ -20,3 +20,33 @@ def test_every_mutant_targets_one_line_of_the_present_source():
             stale.append(f"{m.module}: {m.what} ({text.count(m.old)} matches)")
     assert not stale, stale
     assert len(mc.MUTANTS) >= 30
+
+
+def _tool(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_other_robots_probe_draws_tasks_that_fit_and_judges_them():
+    import numpy as np
+
+    import cablerobot as cr
+    from cablerobot.core.scene import clearances
+
+    probe = _tool("other_robots_probe")
+    robot = cr.load_robot("robocrane")
+    base = probe.base_scenario(robot, "cbf", 2.0, 1.0)
+    rng = np.random.default_rng(0)
+    drawn = [sc for sc in (probe.draw_case(rng, base) for _ in range(20)) if sc is not None]
+    assert drawn
+    for sc in drawn:
+        assert abs(np.linalg.norm(sc.goal[:3] - sc.start[:3]) - probe.MOVE) < 1e-12
+        for X in (sc.start, sc.goal):
+            ee, cab = clearances(X, 0.0, robot.anchors, robot.attachments,
+                                 sc.packed_obstacles(), robot.ee_radius)  # fmt: skip
+            assert min(ee.min(), cab.min()) >= probe.END_CLEARANCE
+    out = probe.run_probe(robot, 2, seed=0, duration=2.0)
+    assert out["cases"] == 2
+    assert out["successes"] + len(out["failures"]) == 2

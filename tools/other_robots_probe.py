@@ -1,0 +1,117 @@
+"""The avoidance laws on robots other than ICaSbot: one static obstacle beside random moves.
+
+Run: ``python tools/other_robots_probe.py ROBOT [--runs N] [--seed S] [--law cbf|guarded]
+[--duration T] [--alpha A]``. The campaigns (``cablerobot campaign``) draw ICaSbot's tasks,
+which do not fit a larger platform; this probe draws tasks scaled to the robot instead. Each
+case moves the end-effector 0.3 m from the robot's home pose in a random direction, with one
+static sphere (radius 2–5 cm) beside the straight path's midpoint, 0–5 cm outside the
+end-effector sphere's sweep there. A case counts only where both ends keep 4 cm from the
+sphere (end-effector sphere and cables), and it succeeds, as in the hard campaign, with no
+collision and a final position error at most 1 cm above its obstacle-free twin's.
+
+The controller is the hard campaign's: Table III's weights, a model 0.1 kg short of the
+plant's payload, and under ``law = "cbf"`` its 0.75 m/s speed limit and 3 s refuges (no
+ceiling: a fully constrained robot has anchors below the workspace). The safety sphere is
+the end-effector sphere's radius plus 0.25 m (ICaSbot's RR), since the laws measure it from
+the end-effector's centre.
+"""
+
+import argparse
+import time
+
+import numpy as np
+
+import cablerobot as cr
+from cablerobot.campaign import ends_clear
+from cablerobot.obstacles import AvoidanceSettings, Obstacle
+from cablerobot.regulator import LQRSettings
+
+MOVE = 0.3  # [m]
+END_CLEARANCE = 0.04  # [m]
+
+
+def base_scenario(robot, law, duration, alpha):
+    """The probe's scenario on ``robot``, at rest at its home pose."""
+    cbf = law == "cbf"
+    avoidance = AvoidanceSettings(
+        safety_radius=robot.ee_radius + 0.25, alpha=alpha,
+        weights=LQRSettings(10.0, 30.0, 1.0), law=law,
+        speed_limit=0.75 if cbf else None, refuge_horizon=3.0 if cbf else 0.0,
+    )  # fmt: skip
+    table3 = LQRSettings(q_pos=[1, 1, 200, 1, 1, 1], q_vel=[0.11, 0.11, 20, 0.11, 0.11, 0.11],
+                         r=1.0)  # fmt: skip
+    home = np.asarray(robot.home_pose, float)
+    return cr.Scenario(robot=robot, start=home, goal=home, duration=duration, regulator=table3,
+                       payload=1.1, model_payload=1.0, avoidance=avoidance)  # fmt: skip
+
+
+def draw_case(rng, base):
+    """One case's scenario, or None where it is no task (an end too near the sphere, or a
+    pose the robot cannot hold)."""
+    robot = base.robot
+    home = base.start
+    way = rng.normal(size=3)
+    way /= np.linalg.norm(way)
+    goal = home.copy()
+    goal[:3] += MOVE * way
+    side = np.cross(way, rng.normal(size=3))
+    side /= np.linalg.norm(side)
+    radius = rng.uniform(0.02, 0.05)
+    mid = 0.5 * (home[:3] + goal[:3])
+    ob = Obstacle.moving(mid + (robot.ee_radius + radius + rng.uniform(0.0, 0.05)) * side,
+                         [0.0, 0.0, 0.0], radius)  # fmt: skip
+    try:
+        sc = base.with_changes(goal=goal, obstacles=(ob,))
+    except cr.CableRobotError:
+        return None
+    return sc if ends_clear(sc, (ob,), home[:3], goal[:3], END_CLEARANCE) else None
+
+
+def run_probe(robot, runs, seed, law="cbf", duration=16.0, alpha=1.0):
+    """Run ``runs`` cases; returns a dict of counts and the failures' final errors [m]."""
+    rng = np.random.default_rng(seed)
+    base = base_scenario(robot, law, duration, alpha)
+    out = {"cases": 0, "successes": 0, "collisions": 0, "failures": []}
+    while out["cases"] < runs:
+        sc = draw_case(rng, base)
+        if sc is None:
+            continue
+        try:
+            free = cr.simulate(sc, avoidance=False, warn=False)
+            run = cr.simulate(sc, warn=False)
+        except cr.CableRobotError:
+            continue  # a start the controller cannot hold: no task
+        out["cases"] += 1
+        s = run.summary
+        collided = bool(s["obstacles"].get("collided", False))
+        error = s["final_position_error_norm"]
+        allowed = free.summary["final_position_error_norm"] + 0.01
+        if s["completed"] and not collided and error <= allowed:
+            out["successes"] += 1
+        else:
+            out["collisions"] += collided
+            out["failures"].append(round(error, 4))
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("robot", help="a bundled robot's name or a robot file")
+    ap.add_argument("--runs", type=int, default=100, help="cases (default 100)")
+    ap.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    ap.add_argument("--law", choices=("cbf", "guarded"), default="cbf")
+    ap.add_argument("--duration", type=float, default=16.0, help="run length [s] (default 16)")
+    ap.add_argument("--alpha", type=float, default=1.0, help="c_α of α(d) (default 1, Table III)")
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    out = run_probe(cr.load_robot(args.robot), args.runs, args.seed, args.law, args.duration,
+                    args.alpha)  # fmt: skip
+    print(f"{args.robot}, law {args.law}, alpha {args.alpha:g}, seed {args.seed}, "
+          f"{args.duration:g} s: {out['successes']} / {out['cases']} successes, "
+          f"{out['collisions']} collisions ({time.perf_counter() - t0:.0f} s)")  # fmt: skip
+    if out["failures"]:
+        print("failures' final errors [m]:", sorted(out["failures"]))
+
+
+if __name__ == "__main__":
+    main()
