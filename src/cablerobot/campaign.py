@@ -90,7 +90,8 @@ def ends_clear(base, obstacles, a, b, margin):
 #: draws in a row that give no case before this campaign's draw gives up. Its draws take a
 #: case about once in 861 (seed 1's first 200 cases; most are rejected at once, their path too
 #: short for the safety sphere), and the longest runs without one in seeds 1–5 were 3755–6037:
-#: 100 000 is 116 times the mean run, which a task box that fits leaves about e⁻¹¹⁶ of the time
+#: 100 000 is 116 times the mean run (were the misses independent, a run that long would come
+#: about e⁻¹¹⁶ of the time on a robot the tasks fit)
 MAX_MISSES = 100_000
 
 
@@ -106,8 +107,8 @@ def check_misses(misses, limit, found, n, base, box, clear):
         raise ConfigError(
             f"base: no valid case in {limit} draws in a row ({found} of {n} drawn) on "
             f"robot {base.robot.name!r} (end-effector sphere {base.robot.ee_radius:.3g} m): "
-            f"every start and goal in the task box {box} was infeasible, overlapped an "
-            f"obstacle or kept less than {clear:g} m from one"
+            f"every draw in the task box {box} was rejected (a pose the robot cannot hold, "
+            f"an obstacle over it, or an end within {clear:g} m of an obstacle)"
         )
 
 

@@ -60,7 +60,7 @@ CEILING_GAP = 0.08
 #: draws in a row that give no case before the draw gives up (most cost an obstacle-free run).
 #: Seed 15's draws take a case about once in 24, and the longest runs without one in seeds 1–5
 #: and 15 were 82–216: 2000 is 83 times the mean run, and on a robot the tasks do not fit the
-#: draw ends in about a minute and a half instead of never
+#: draw ends in about a minute instead of never (CoGiRo: 59 s)
 MAX_MISSES = 2000
 #: the barrier filter's refuge horizon here [s] (an obstacle at the campaign's top speed sweeps
 #: 1 m in it); chosen on the tuning seeds among 3 s, 2 s (4–11) and 1 s (4–7)

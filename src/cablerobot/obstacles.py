@@ -290,22 +290,28 @@ class AvoidanceSettings:
             return self.margin
         return CBF_NOMINAL_MARGIN if self.law == "cbf" else GUARDED_MARGIN
 
+    def ceiling_plane(self, anchors, gravity):
+        """``(c, ĝ)``: the ceiling ``ĝ·x = c`` of ``ceiling_gap`` and gravity's unit vector
+        (world frame; ``c`` the lowest anchor's ``ĝ·a`` plus the gap [m]), or ``(inf, 0)``
+        where no ceiling is set. ``anchors`` (n, 3) and ``gravity`` (3,) are the robot's."""
+        if self.ceiling_gap is None:
+            return np.inf, np.zeros(3)
+        if anchors is None or gravity is None:
+            raise ConfigError("ceiling_gap: needs the robot's anchors and gravity")
+        g = np.asarray(gravity, dtype=float)
+        g_norm = np.linalg.norm(g)
+        if not g_norm > 0:
+            raise ConfigError("ceiling_gap: the robot's gravity is zero, so no 'up'")
+        down = g / g_norm
+        return float(np.max(np.asarray(anchors, dtype=float) @ down)) + self.ceiling_gap, down
+
     def pack(self, ee_radius, enabled=True, anchors=None, gravity=None):
         """The core's :class:`~cablerobot.core.avoidance.AvoidSettings`.
 
         ``enabled=False`` switches every term off. ``anchors`` (n, 3) and ``gravity`` (3,),
         world frame, place the ceiling; they are needed only where ``ceiling_gap`` is set.
         """
-        ceiling, down = np.inf, np.zeros(3)
-        if self.ceiling_gap is not None:
-            if anchors is None or gravity is None:
-                raise ConfigError("ceiling_gap: needs the robot's anchors and gravity")
-            g = np.asarray(gravity, dtype=float)
-            g_norm = np.linalg.norm(g)
-            if not g_norm > 0:
-                raise ConfigError("ceiling_gap: the robot's gravity is zero, so no 'up'")
-            down = g / g_norm
-            ceiling = float(np.max(np.asarray(anchors, dtype=float) @ down)) + self.ceiling_gap
+        ceiling, down = self.ceiling_plane(anchors, gravity)
         return AvoidSettings(
             ee_on=bool(enabled and self.end_effector),
             cables_on=bool(enabled and self.cables),

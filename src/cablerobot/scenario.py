@@ -231,10 +231,9 @@ class Scenario:
         below it too (fully constrained: IPAnema 1) the lowest anchor lies under the
         workspace, and the ceiling's row would push the end-effector down near every obstacle.
         """
-        avoid = self.packed_avoidance()
+        ceiling, down = self.avoidance.ceiling_plane(self.robot.anchors, self.robot.gravity)
         for label in ("start", "goal"):
-            p = getattr(self, label)[:3]
-            h = float(np.dot(avoid.down, p)) - avoid.ceiling
+            h = float(np.dot(down, getattr(self, label)[:3])) - ceiling
             if h < 0.0:
                 raise ConfigError(
                     f"ceiling_gap: the {label} lies {-h:.4g} m above the ceiling, "
