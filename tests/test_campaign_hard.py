@@ -124,7 +124,7 @@ def test_a_robot_the_tasks_do_not_fit_is_refused_not_drawn_forever(kind, monkeyp
     from cablerobot import campaign as cs
 
     module = cs if kind == "standard" else ch
-    monkeypatch.setattr(module, "MAX_MISSES", 20)  # the real limits cost a minute here
+    monkeypatch.setattr(module, "MAX_MISSES", 20)  # the hard one's own limit takes a minute
     cogiro = cr.load_robot("cogiro")
     home = np.asarray(cogiro.home_pose, float)
     base = module.base_scenario().with_changes(robot=cogiro, start=home, goal=home,
