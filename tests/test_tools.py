@@ -6,13 +6,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def _tool(name):
+    """The module of ``tools/<name>.py`` (the tools are scripts, not a package)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def test_every_mutant_targets_one_line_of_the_present_source():
     # a mutant whose text the code no longer contains would stop the mutation check at that
     # mutant (and the README's table would describe code that is gone)
-    path = ROOT / "tools" / "mutation_check.py"
-    spec = importlib.util.spec_from_file_location("mutation_check", path)
-    mc = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mc)
+    mc = _tool("mutation_check")
     stale = []
     for m in mc.MUTANTS:
         text = (ROOT / "src/cablerobot" / m.module).read_text()
@@ -20,13 +25,6 @@ def test_every_mutant_targets_one_line_of_the_present_source():
             stale.append(f"{m.module}: {m.what} ({text.count(m.old)} matches)")
     assert not stale, stale
     assert len(mc.MUTANTS) >= 30
-
-
-def _tool(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_the_other_robots_probe_draws_tasks_that_fit_and_judges_them():

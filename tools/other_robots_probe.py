@@ -17,32 +17,30 @@ the end-effector's centre.
 """
 
 import argparse
+import dataclasses
 import time
 
 import numpy as np
 
 import cablerobot as cr
+from cablerobot import campaign_hard as ch
 from cablerobot.campaign import ends_clear
-from cablerobot.obstacles import AvoidanceSettings, Obstacle
-from cablerobot.regulator import LQRSettings
+from cablerobot.obstacles import Obstacle
 
 MOVE = 0.3  # [m]
-END_CLEARANCE = 0.04  # [m]
+END_CLEARANCE = ch.END_CLEARANCE  # [m], the hard campaign's
 
 
 def base_scenario(robot, law, duration, alpha):
-    """The probe's scenario on ``robot``, at rest at its home pose."""
-    cbf = law == "cbf"
-    avoidance = AvoidanceSettings(
-        safety_radius=robot.ee_radius + 0.25, alpha=alpha,
-        weights=LQRSettings(10.0, 30.0, 1.0), law=law,
-        speed_limit=0.75 if cbf else None, refuge_horizon=3.0 if cbf else 0.0,
-    )  # fmt: skip
-    table3 = LQRSettings(q_pos=[1, 1, 200, 1, 1, 1], q_vel=[0.11, 0.11, 20, 0.11, 0.11, 0.11],
-                         r=1.0)  # fmt: skip
+    """The probe's scenario on ``robot``, at rest at its home pose: the hard campaign's
+    (:func:`cablerobot.campaign_hard.base_scenario`) without its ceiling, with the safety
+    sphere grown by the end-effector sphere's radius and ``alpha`` as ``c_α``."""
+    hard = ch.base_scenario(law, duration)
+    avoidance = dataclasses.replace(hard.avoidance, safety_radius=robot.ee_radius + 0.25,
+                                    alpha=alpha, ceiling_gap=None)  # fmt: skip
     home = np.asarray(robot.home_pose, float)
-    return cr.Scenario(robot=robot, start=home, goal=home, duration=duration, regulator=table3,
-                       payload=1.1, model_payload=1.0, avoidance=avoidance)  # fmt: skip
+    return hard.with_changes(robot=robot, start=home, goal=home, avoidance=avoidance,
+                             name="other-robots-probe")  # fmt: skip
 
 
 def draw_case(rng, base):
