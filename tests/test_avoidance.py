@@ -254,3 +254,24 @@ def test_command_smoothing_is_checked_and_kept_in_scenario_files(tmp_path):
     path = tmp_path / "s.toml"
     path.write_text(scenario_toml(sc, "icasbot"))
     assert cr.load_scenario(path).avoidance.command_smoothing == 0.005
+
+
+@pytest.mark.parametrize("where", ["centre", "sphere"])
+def test_the_set_point_offset_is_alpha_of_the_chosen_distance(where):
+    # Eq. (9) under the paper's law: the temporary set point lies α(d) = c_α·d from the
+    # end-effector, d the obstacle's distance from its centre or, "sphere", from its sphere
+    sc = cr.load_scenario("sec32-ee-o1")
+    r = sc.robot
+    av_set = dataclasses.replace(sc.avoidance, law="paper", alpha=0.5, alpha_distance=where)
+    avoid = av_set.pack(r.ee_radius)
+    obs = pack_obstacles(sc.obstacles)
+    c = sc.obstacles[0].points[0]  # a static sphere
+    for d in (0.6 * av_set.safety_radius, 0.9 * av_set.safety_radius):
+        X = np.array([*(c + d * np.array([0.0, 0.6, 0.8])), 0.0, 0.0, 0.0])
+        geometry = scene.scene_geometry(X, 0.0, r.anchors, r.attachments, obs)
+        work, _, _ = av.avoidance_input(X, np.zeros(6), sc.start, sc.goal, sc.regulator.gain(),
+                                        r.anchors, obs, avoid, geometry)  # fmt: skip
+        assert work.ee_active[0] == 1.0
+        offset = np.linalg.norm(work.setpoints[0] - X[:3])
+        dist = d if where == "centre" else max(d - r.ee_radius, 0.0)
+        assert offset == pytest.approx(0.5 * dist, rel=1e-12)

@@ -1,13 +1,14 @@
 """The avoidance laws on robots other than ICaSbot: one static obstacle beside random moves.
 
 Run: ``python tools/other_robots_probe.py ROBOT [--runs N] [--seed S] [--law cbf|guarded]
-[--duration T] [--alpha A]``. The campaigns (``cablerobot campaign``) draw ICaSbot's tasks,
-which do not fit a larger platform; this probe draws tasks scaled to the robot instead. Each
-case moves the end-effector 0.3 m from the robot's home pose in a random direction, with one
-static sphere (radius 2–5 cm) beside the straight path's midpoint, 0–5 cm outside the
-end-effector sphere's sweep there. A case counts only where both ends keep 4 cm from the
-sphere (end-effector sphere and cables), and it succeeds, as in the hard campaign, with no
-collision and a final position error at most 1 cm above its obstacle-free twin's.
+[--duration T] [--alpha A] [--alpha-distance centre|sphere]``. The campaigns (``cablerobot
+campaign``) draw ICaSbot's tasks, which do not fit a larger platform; this probe draws tasks
+scaled to the robot instead. Each case moves the end-effector 0.3 m from the robot's home pose
+in a random direction, with one static sphere (radius 2–5 cm) beside the straight path's
+midpoint, 0–5 cm outside the end-effector sphere's sweep there. A case counts only where both
+ends keep 4 cm from the sphere (end-effector sphere and cables), and it succeeds, as in the
+hard campaign, with no collision and a final position error at most 1 cm above its
+obstacle-free twin's.
 
 The controller is the hard campaign's: Table III's weights, a model 0.1 kg short of the
 plant's payload, and under ``law = "cbf"`` its 0.75 m/s speed limit and 3 s refuges (no
@@ -25,19 +26,21 @@ import numpy as np
 import cablerobot as cr
 from cablerobot import campaign_hard as ch
 from cablerobot.campaign import ends_clear
-from cablerobot.obstacles import Obstacle
+from cablerobot.obstacles import ALPHA_DISTANCES, Obstacle
 
 MOVE = 0.3  # [m]
 END_CLEARANCE = ch.END_CLEARANCE  # [m], the hard campaign's
 
 
-def base_scenario(robot, law, duration, alpha):
+def base_scenario(robot, law, duration, alpha, alpha_distance="centre"):
     """The probe's scenario on ``robot``, at rest at its home pose: the hard campaign's
     (:func:`cablerobot.campaign_hard.base_scenario`) without its ceiling, with the safety
-    sphere grown by the end-effector sphere's radius and ``alpha`` as ``c_α``."""
+    sphere grown by the end-effector sphere's radius, ``alpha`` as ``c_α`` and
+    ``alpha_distance`` as the avoidance settings'."""
     hard = ch.base_scenario(law, duration)
     avoidance = dataclasses.replace(hard.avoidance, safety_radius=robot.ee_radius + 0.25,
-                                    alpha=alpha, ceiling_gap=None)  # fmt: skip
+                                    alpha=alpha, alpha_distance=alpha_distance,
+                                    ceiling_gap=None)  # fmt: skip
     home = np.asarray(robot.home_pose, float)
     return hard.with_changes(robot=robot, start=home, goal=home, avoidance=avoidance,
                              name="other-robots-probe")  # fmt: skip
@@ -65,10 +68,10 @@ def draw_case(rng, base):
     return sc if ends_clear(sc, (ob,), home[:3], goal[:3], END_CLEARANCE) else None
 
 
-def run_probe(robot, runs, seed, law="cbf", duration=16.0, alpha=1.0):
+def run_probe(robot, runs, seed, law="cbf", duration=16.0, alpha=1.0, alpha_distance="centre"):
     """Run ``runs`` cases; returns a dict of counts and the failures' final errors [m]."""
     rng = np.random.default_rng(seed)
-    base = base_scenario(robot, law, duration, alpha)
+    base = base_scenario(robot, law, duration, alpha, alpha_distance)
     out = {"cases": 0, "successes": 0, "collisions": 0, "failures": []}
     while out["cases"] < runs:
         sc = draw_case(rng, base)
@@ -100,11 +103,14 @@ def main():
     ap.add_argument("--law", choices=("cbf", "guarded"), default="cbf")
     ap.add_argument("--duration", type=float, default=16.0, help="run length [s] (default 16)")
     ap.add_argument("--alpha", type=float, default=1.0, help="c_α of α(d) (default 1, Table III)")
+    where_help = "the d of α(d): from the end-effector's centre (default) or its sphere"
+    ap.add_argument("--alpha-distance", choices=ALPHA_DISTANCES, default="centre", help=where_help)
     args = ap.parse_args()
     t0 = time.perf_counter()
     out = run_probe(cr.load_robot(args.robot), args.runs, args.seed, args.law, args.duration,
-                    args.alpha)  # fmt: skip
-    print(f"{args.robot}, law {args.law}, alpha {args.alpha:g}, seed {args.seed}, "
+                    args.alpha, args.alpha_distance)  # fmt: skip
+    print(f"{args.robot}, law {args.law}, alpha {args.alpha:g} from the {args.alpha_distance}, "
+          f"seed {args.seed}, "
           f"{args.duration:g} s: {out['successes']} / {out['cases']} successes, "
           f"{out['collisions']} collisions ({time.perf_counter() - t0:.0f} s)")  # fmt: skip
     if out["failures"]:

@@ -99,6 +99,9 @@ CBF_NOMINAL_MARGIN = 0.015
 #: campaign's default seed, cases 0, 10, 20, …: 1 and 4 ms were the others tried)
 COMMAND_SMOOTHING = 0.002
 
+#: the distances α(d) may be measured over (``AvoidanceSettings.alpha_distance``)
+ALPHA_DISTANCES = ("centre", "sphere")
+
 #: avoidance laws by name, as the core's codes
 LAWS = {"paper": LAW_PAPER, "guarded": LAW_GUARDED, "cbf": LAW_CBF}
 
@@ -119,6 +122,13 @@ class AvoidanceSettings:
     alpha_cable : float, optional
         ``c_α`` of the cables' ``α_c(d)`` (Eq. (14)); default ``alpha`` (unset it stays None
         and follows ``alpha``: :attr:`effective_alpha_cable`).
+    alpha_distance : {"centre", "sphere"}
+        The ``d`` of the end-effector's ``α(d)``: ``"centre"`` (default), the obstacle's
+        distance from the end-effector's centre (Eq. (9)); ``"sphere"``, from its enclosing
+        sphere, ``max(d − r_ee, 0)``, so that the set point's offset scales with the free
+        space round the end-effector rather than with its size: on a platform with a 1 m
+        sphere the centre distance never falls below 1 m near an obstacle, and with Table
+        III's ``c_α = 1`` the set point lies further off than a short move's length.
     end_effector, cables : bool
         Which avoidance terms are on.
     t_min : float
@@ -211,6 +221,7 @@ class AvoidanceSettings:
     alpha: float
     weights: LQRSettings
     alpha_cable: float | None = None
+    alpha_distance: str = "centre"
     end_effector: bool = True
     cables: bool = True
     t_min: float = 0.05
@@ -273,6 +284,9 @@ class AvoidanceSettings:
         set_("escape", bool(self.escape))
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
+        if self.alpha_distance not in ALPHA_DISTANCES:
+            raise ConfigError(f"alpha_distance: must be one of {list(ALPHA_DISTANCES)}, "
+                              f"got {self.alpha_distance!r}")  # fmt: skip
         if not isinstance(self.weights, LQRSettings):
             raise ConfigError("weights: expected LQRSettings (Q_o, R_o)")
 
@@ -318,6 +332,7 @@ class AvoidanceSettings:
             safety_radius=self.safety_radius,
             c_alpha=self.alpha,
             c_alpha_cable=self.effective_alpha_cable,
+            alpha_offset=float(ee_radius) if self.alpha_distance == "sphere" else 0.0,
             t_min=self.t_min,
             d_floor=self.d_floor,
             ee_radius=float(ee_radius),
@@ -351,6 +366,7 @@ def no_avoidance(ee_radius):
         safety_radius=1.0,
         c_alpha=0.0,
         c_alpha_cable=0.0,
+        alpha_offset=0.0,
         t_min=0.05,
         d_floor=0.01,
         ee_radius=float(ee_radius),

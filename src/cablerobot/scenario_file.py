@@ -34,6 +34,8 @@ Layout (see ``data/scenarios/`` for the bundled paper cases)::
     safety_radius = 0.2                   # RR [m]
     alpha = 50.0                          # alpha(d) = alpha * d
     alpha_cable = 50.0                    # optional, default alpha
+    alpha_distance = "centre"             # optional: d of alpha(d) from the end-effector's
+                                          #   centre (Eq. 9), or "sphere": d - r_ee
     q_pos = 10.0                          # Q_o (one number or six)
     q_vel = 1.0
     r = 1.0                               # R_o
@@ -62,7 +64,7 @@ from pathlib import Path
 
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import CableRobotError, ConfigError
-from .obstacles import COMMAND_SMOOTHING, AvoidanceSettings, Obstacle
+from .obstacles import ALPHA_DISTANCES, COMMAND_SMOOTHING, AvoidanceSettings, Obstacle
 from .presets import resolve
 from .regulator import LQRSettings, PDSettings
 from .robot_file import load_robot
@@ -183,8 +185,8 @@ def _avoidance(top):
         return None
     t = top.table("avoidance")
     t.only(
-        "enabled", "safety_radius", "alpha", "alpha_cable", "q_pos", "q_vel", "r",
-        "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
+        "enabled", "safety_radius", "alpha", "alpha_cable", "alpha_distance", "q_pos", "q_vel",
+        "r", "end_effector", "cables", "t_min", "d_floor", "law", "margin", "brake_limit",
         "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
         "barrier_accel_error", "command_smoothing", "observer_time", "observer_band",
         "speed_limit", "ceiling_gap", "refuge_horizon", "refuge_margin", "refuge_step",
@@ -196,6 +198,7 @@ def _avoidance(top):
             safety_radius=t.get("safety_radius"),
             alpha=t.get("alpha"),
             alpha_cable=t.get("alpha_cable", None),
+            alpha_distance=t.string("alpha_distance", "centre", choices=set(ALPHA_DISTANCES)),
             weights=LQRSettings(q_pos=t.get("q_pos"), q_vel=t.get("q_vel", 1.0), r=t.get("r", 1.0)),
             end_effector=t.boolean("end_effector", True),
             cables=t.boolean("cables", True),

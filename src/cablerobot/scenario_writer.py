@@ -92,6 +92,8 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
                   f"command_smoothing = {_num(a.command_smoothing)}"]  # fmt: skip
         if a.alpha_cable is not None:
             lines.append(f"alpha_cable = {_num(a.alpha_cable)}")
+        if a.alpha_distance != "centre":  # the default, Eq. (9): files before it read the same
+            lines.append(f"alpha_distance = {_text(a.alpha_distance)}")
         if a.margin is not None:
             lines.append(f"margin = {_num(a.margin)}")
         if a.alpha_cap is not None:

@@ -260,7 +260,8 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
             if w_sp > 0.0:
                 n3 = slide(V2, to_anchors, to_goal, V1, V1f)
                 # α(d) capped at RR: the temporary set point stays within sensing range
-                sp = keep_outside(c, axpy(min(avoid.c_alpha * d_oe, RR), n3, p), rho)
+                alpha = min(avoid.c_alpha * max(d_oe - avoid.alpha_offset, 0.0), RR)
+                sp = keep_outside(c, axpy(alpha, n3, p), rho)
                 add_regulator_input(X, Xd, sp, X_goal, K_o, w_sp * k_o, u)
                 work.ee_active[j] = 1.0
                 work.setpoints[j, 0], work.setpoints[j, 1], work.setpoints[j, 2] = sp

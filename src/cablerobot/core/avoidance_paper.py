@@ -162,7 +162,8 @@ def paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, ge
         d_oe = norm(V2)
         if avoid.ee_on and d_oe < RR:
             n3, _ = tangent(V1, V2, V1f)
-            sp = axpy(min(avoid.c_alpha * d_oe, avoid.alpha_cap), n3, p)
+            alpha = min(avoid.c_alpha * max(d_oe - avoid.alpha_offset, 0.0), avoid.alpha_cap)
+            sp = axpy(alpha, n3, p)
             k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, 0.0)
             add_regulator_input(X, Xd, sp, X_goal, K_o, k_o, u)
             k_e = min(k_e, k_e_j)
