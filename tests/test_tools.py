@@ -45,6 +45,10 @@ def test_the_other_robots_probe_draws_tasks_that_fit_and_judges_them():
             ee, cab = clearances(X, 0.0, robot.anchors, robot.attachments,
                                  sc.packed_obstacles(), robot.ee_radius)  # fmt: skip
             assert min(ee.min(), cab.min()) >= probe.END_CLEARANCE
+    # --alpha-distance reaches the packed settings: α(d) from the end-effector's sphere
+    sphere = probe.base_scenario(robot, "cbf", 2.0, 1.0, "sphere")
+    assert sphere.packed_avoidance().alpha_offset == robot.ee_radius
+    assert base.packed_avoidance().alpha_offset == 0.0
     out = probe.run_probe(robot, 2, seed=0, duration=2.0)
     assert out["cases"] == 2
     assert out["successes"] + len(out["failures"]) == 2
