@@ -275,3 +275,25 @@ def test_the_set_point_offset_is_alpha_of_the_chosen_distance(where):
         offset = np.linalg.norm(work.setpoints[0] - X[:3])
         dist = d if where == "centre" else max(d - r.ee_radius, 0.0)
         assert offset == pytest.approx(0.5 * dist, rel=1e-12)
+
+
+def test_the_alpha_distance_is_the_centre_unless_set(tmp_path):
+    av = cr.load_scenario("sec33-moving").avoidance
+    assert av.alpha_distance == "centre" and av.pack(0.1).alpha_offset == 0.0  # Eq. (9)
+    # the same under every law: measured from the sphere, the hard campaign lost 31 of 2800
+    assert dataclasses.replace(av, law="cbf").pack(0.1).alpha_offset == 0.0
+    assert dataclasses.replace(av, alpha_distance="sphere").pack(0.07).alpha_offset == 0.07
+    with pytest.raises(cr.ConfigError, match="alpha_distance"):
+        dataclasses.replace(av, alpha_distance="surface")
+    # written only where it is not the default, and read back
+    sc = cr.load_scenario("sec33-moving")
+    for value in ("centre", "sphere"):
+        f = tmp_path / f"{value}.toml"
+        changed = sc.with_changes(avoidance=dataclasses.replace(av, alpha_distance=value))
+        text = scenario_toml(changed, sc.robot.name)
+        assert ("alpha_distance" in text) == (value == "sphere")
+        f.write_text(text)
+        assert cr.load_scenario(f).avoidance.alpha_distance == value
+    f.write_text(f.read_text().replace('alpha_distance = "sphere"', 'alpha_distance = "rim"'))
+    with pytest.raises(cr.ConfigError, match=r"avoidance\.alpha_distance"):
+        cr.load_scenario(f)

@@ -1,5 +1,5 @@
 """Fields left unset follow the fields they default to: a scenario's model load and model
-mass, and the avoidance settings' standoff, cable α and the distance α(d) is measured over.
+mass, and the avoidance settings' standoff and cable α.
 
 Resolved at construction, they kept their first values through ``with_changes`` (and so
 through a sweep): a sweep over ``payload`` on a base with a known load became a study of a
@@ -91,27 +91,3 @@ def test_unset_avoidance_defaults_follow_the_law_and_alpha():
     assert moved.pack(0.1).margin == 0.02 and moved.pack(0.1).c_alpha_cable == 3.0
     with pytest.raises(ConfigError, match="margin"):
         dataclasses.replace(av, margin=-0.01)
-
-
-def test_the_alpha_distance_is_the_centre_unless_set(tmp_path):
-    import dataclasses
-
-    av = cr.load_scenario("sec33-moving").avoidance
-    assert av.alpha_distance == "centre" and av.pack(0.1).alpha_offset == 0.0  # Eq. (9)
-    # the same under every law: measured from the sphere, the hard campaign lost 31 of 2800
-    assert dataclasses.replace(av, law="cbf").pack(0.1).alpha_offset == 0.0
-    assert dataclasses.replace(av, alpha_distance="sphere").pack(0.07).alpha_offset == 0.07
-    with pytest.raises(ConfigError, match="alpha_distance"):
-        dataclasses.replace(av, alpha_distance="surface")
-    # written only where it is not the default, and read back
-    sc = cr.load_scenario("sec33-moving")
-    for value in ("centre", "sphere"):
-        f = tmp_path / f"{value}.toml"
-        changed = sc.with_changes(avoidance=dataclasses.replace(av, alpha_distance=value))
-        text = scenario_toml(changed, sc.robot.name)
-        assert ("alpha_distance" in text) == (value == "sphere")
-        f.write_text(text)
-        assert cr.load_scenario(f).avoidance.alpha_distance == value
-    f.write_text(f.read_text().replace('alpha_distance = "sphere"', 'alpha_distance = "rim"'))
-    with pytest.raises(ConfigError, match=r"avoidance\.alpha_distance"):
-        cr.load_scenario(f)

@@ -49,7 +49,7 @@ class AvoidSettings(NamedTuple):
     safety_radius: float  #: RR, the safety-sphere radius [m]
     c_alpha: float  #: α(d) = c_alpha·d of the end-effector (Eq. (9)), d the centre distance
     c_alpha_cable: float  #: α_c(d) = c_alpha_cable·d of the cables (Eq. (14))
-    alpha_offset: float  #: … less this (0, or r_ee: from the end-effector's sphere), ≥ 0 [m]
+    alpha_offset: float  #: subtracted from α(d)'s d, floored at 0 (r_ee: from the sphere) [m]
     t_min: float  #: smallest cable parameter for the lever rule (Eq. (15))
     d_floor: float  #: distance below which Eq. (17)'s k_o stops growing [m]
     ee_radius: float  #: r_ee, the end-effector's enclosing sphere [m]
