@@ -45,6 +45,19 @@ def test_the_other_robots_probe_draws_tasks_that_fit_and_judges_them():
             ee, cab = clearances(X, 0.0, robot.anchors, robot.attachments,
                                  sc.packed_obstacles(), robot.ee_radius)  # fmt: skip
             assert min(ee.min(), cab.min()) >= probe.END_CLEARANCE
+    # --crossing: the sphere runs through the path's midpoint and rests at the mirror of its
+    # static place, as far outside the end-effector sphere's sweep on the other side
+    from cablerobot.core.scene import segment_distance
+
+    crossing = [sc for sc in (probe.draw_case(rng, base, 0.35) for _ in range(20)) if sc]
+    assert crossing
+    for sc in crossing:
+        ob = sc.obstacles[0]
+        mid = 0.5 * (sc.start[:3] + sc.goal[:3])
+        assert segment_distance(ob.points[0], ob.points[-1], mid) < 1e-9
+        off = np.linalg.norm(ob.points[-1] - mid) - robot.ee_radius - ob.radius
+        assert -1e-12 <= off <= 0.05 + 1e-12
+        np.testing.assert_array_equal(ob.center(ob.times[-1] + 5.0), ob.points[-1])
     # --alpha-distance reaches the packed settings: α(d) from the end-effector's sphere
     sphere = probe.base_scenario(robot, "cbf", 2.0, 1.0, "sphere")
     assert sphere.packed_avoidance().alpha_offset == robot.ee_radius
