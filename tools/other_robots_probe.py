@@ -66,8 +66,9 @@ def draw_case(rng, base, crossing=0.0):
     radius = rng.uniform(0.02, 0.05)
     mid = 0.5 * (home[:3] + goal[:3])
     beside = mid + (robot.ee_radius + radius + rng.uniform(0.0, 0.05)) * side
-    ob = Obstacle.moving(beside, np.zeros(3), radius)
-    if crossing > 0.0:
+    if crossing <= 0.0:
+        ob = Obstacle.moving(beside, np.zeros(3), radius)
+    else:
         # at rest from where it stops, the mirror of its static place across the path: moving
         # on, it would sweep a large robot's other cables for the rest of the run
         speed = rng.uniform(0.2, 1.0) * crossing
@@ -124,13 +125,16 @@ def main():
     cross_help = "the sphere crosses the path at up to this speed [m/s] (default 0: static)"
     ap.add_argument("--crossing", type=float, default=0.0, help=cross_help)
     args = ap.parse_args()
+    if not args.crossing >= 0.0:
+        ap.error(f"--crossing: must be a speed of 0 or more [m/s], got {args.crossing}")
     t0 = time.perf_counter()
     out = run_probe(cr.load_robot(args.robot), args.runs, args.seed, args.law, args.duration,
                     args.alpha, args.alpha_distance, args.crossing)  # fmt: skip
+    sphere = f"crossing at up to {args.crossing:g} m/s" if args.crossing else "static"
     print(f"{args.robot}, law {args.law}, alpha {args.alpha:g} from the {args.alpha_distance}, "
-          f"seed {args.seed}, crossing at up to {args.crossing:g} m/s, "
-          f"{args.duration:g} s: {out['successes']} / {out['cases']} successes, "
-          f"{out['collisions']} collisions ({time.perf_counter() - t0:.0f} s)")  # fmt: skip
+          f"seed {args.seed}, {sphere}, {args.duration:g} s: {out['successes']} / "
+          f"{out['cases']} successes, {out['collisions']} collisions "
+          f"({time.perf_counter() - t0:.0f} s)")  # fmt: skip
     if out["failures"]:
         print("failures' final errors [m]:", sorted(out["failures"]))
 
