@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .avoidance_paper import adaptive_gains, tangent
+from .avoidance_paper import adaptive_gains, setpoint_offset, tangent
 from .avoidance_threat import CLOSING_SPEED, DODGE_HORIZON, dodge_threat, guard_threat, ramp
 from .control import add_regulator_input
 from .scene import segment_distance
@@ -260,8 +260,7 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
             if w_sp > 0.0:
                 n3 = slide(V2, to_anchors, to_goal, V1, V1f)
                 # α(d) capped at RR: the temporary set point stays within sensing range
-                alpha = min(avoid.c_alpha * max(d_oe - avoid.alpha_offset, 0.0), RR)
-                sp = keep_outside(c, axpy(alpha, n3, p), rho)
+                sp = keep_outside(c, axpy(setpoint_offset(d_oe, avoid, RR), n3, p), rho)
                 add_regulator_input(X, Xd, sp, X_goal, K_o, w_sp * k_o, u)
                 work.ee_active[j] = 1.0
                 work.setpoints[j, 0], work.setpoints[j, 1], work.setpoints[j, 2] = sp

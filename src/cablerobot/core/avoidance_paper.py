@@ -67,6 +67,14 @@ def tangent_direction(V1, V2, V1_fallback):
     return np.array([n[0], n[1], n[2]]), case
 
 
+@njit(cache=True, inline="always")
+def setpoint_offset(d_oe, avoid, cap):
+    """``α(d) = c_α·d`` (Eq. (9)), at most ``cap`` [m]: how far the end-effector's temporary
+    set point lies from it, ``d`` the obstacle's distance ``d_oe`` from its centre less
+    ``avoid.alpha_offset`` (0, or ``r_ee``: measured from its sphere), floored at 0 [m]."""
+    return min(avoid.c_alpha * max(d_oe - avoid.alpha_offset, 0.0), cap)
+
+
 @njit(cache=True, _nrt=False)
 def adaptive_gains(d_ie, d_oe, RR, d_floor, rho=0.0):
     """Adaptive gains of Eq. (17): ``k_o`` on the avoidance signal, ``k_e`` on the main one.
@@ -162,8 +170,7 @@ def paper_input_into(X, Xd, X_goal, V1, V1f, d_ie, anchors, obstacles, avoid, ge
         d_oe = norm(V2)
         if avoid.ee_on and d_oe < RR:
             n3, _ = tangent(V1, V2, V1f)
-            alpha = min(avoid.c_alpha * max(d_oe - avoid.alpha_offset, 0.0), avoid.alpha_cap)
-            sp = axpy(alpha, n3, p)
+            sp = axpy(setpoint_offset(d_oe, avoid, avoid.alpha_cap), n3, p)
             k_o, k_e_j = adaptive_gains(d_ie, d_oe, RR, d_floor, 0.0)
             add_regulator_input(X, Xd, sp, X_goal, K_o, k_o, u)
             k_e = min(k_e, k_e_j)
