@@ -22,6 +22,7 @@ import argparse
 import numpy as np
 
 import cablerobot as cr
+from cablerobot.campaign_hard import ERROR_MARGIN
 from cablerobot.scenario_file import load_scenario
 
 #: a commanded tension within this of the floor counts as at the floor [N]
@@ -41,6 +42,11 @@ def least_clearance(result, k):
     return float(cab[jc, ic]), f"cable {ic + 1}", int(jc) + 1
 
 
+def steered(target, goal):
+    """``"goal"`` where the position steered to is the goal's, else ``"refuge/via"``."""
+    return "goal" if np.array_equal(target, goal[:3]) else "refuge/via"
+
+
 def target_changes(result, goal):
     """``(time, target, label)`` at the run's start and at every change of the position the
     command steered to; ``label`` is ``"goal"`` where it is the goal, else ``"refuge/via"``."""
@@ -48,8 +54,7 @@ def target_changes(result, goal):
     moved = np.flatnonzero(np.any(target[1:] != target[:-1], axis=1)) + 1
     out = []
     for k in (0, *moved.tolist()):
-        label = "goal" if np.array_equal(target[k], goal[:3]) else "refuge/via"
-        out.append((float(result.t[k]), target[k].copy(), label))
+        out.append((float(result.t[k]), target[k].copy(), steered(target[k], goal)))
     return out
 
 
@@ -75,7 +80,6 @@ def timeline(result, scenario, every=0.1, until=None):
     for k in sorted({*range(0, k_end + 1, step), k_end}):
         clear, part, obstacle = least_clearance(result, k)
         Tc = result.tensions_cmd[k]
-        target = result.avoidance["target"][k]
         rows.append({
             "t": float(t[k]),
             "position": result.X[k, :3].copy(),
@@ -85,7 +89,7 @@ def timeline(result, scenario, every=0.1, until=None):
             "obstacle": obstacle,
             "at_floor": int(np.sum(Tc <= floor + AT_FLOOR)),
             "max_tension": float(Tc.max()),
-            "steered": "goal" if np.array_equal(target, scenario.goal[:3]) else "refuge/via",
+            "steered": steered(result.avoidance["target"][k], scenario.goal),
         })  # fmt: skip
     return rows
 
@@ -99,7 +103,7 @@ def outcome(result, free):
         return False, f"collision: {s['first_collision']} at {s['first_collision_time']:.3f} s"
     if free is None:
         return True, f"no collision; final error {error:.4f} m"
-    allowed = free.summary["final_position_error_norm"] + 0.01
+    allowed = free.summary["final_position_error_norm"] + ERROR_MARGIN
     ok = error <= allowed
     verdict = "success" if ok else "final error too large"
     return ok, f"{verdict}: final error {error:.4f} m (allowed {allowed:.4f} m)"

@@ -49,6 +49,8 @@ MAX_SPEED = 0.35
 END_CLEARANCE = 0.04
 #: payload the plant carries beyond the model's [kg]
 LOAD_ERROR = 0.1
+#: a run succeeds with a final position error at most this above its obstacle-free twin's [m]
+ERROR_MARGIN = 0.01
 #: the barrier filter's speed limit here [m/s]: about 1.3 times the fastest obstacle-free run of
 #: these tasks (0.56 m/s over 60 of them), so that a fall the barriers ask for stays slow; chosen
 #: over 1.5 m/s on seeds 3, 4-11 and 18-27 (two fewer collisions, not at an anchor, in 3800 cases)
@@ -271,7 +273,7 @@ def _row(case, o, free):
     }
     row.update((k, o[k]) for k in OUTCOME_FIELDS)
     row["free_final_error"] = free["final_error"]
-    ok = not row["collided"] and row["final_error"] <= row["free_final_error"] + 0.01
+    ok = not row["collided"] and row["final_error"] <= row["free_final_error"] + ERROR_MARGIN
     row["success"] = bool(o["ok"] and ok)
     return row
 
