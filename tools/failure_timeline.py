@@ -22,7 +22,7 @@ import argparse
 import numpy as np
 
 import cablerobot as cr
-from cablerobot.campaign_hard import ERROR_MARGIN
+from cablerobot.campaign_hard import ERROR_MARGIN, succeeds
 from cablerobot.scenario_file import load_scenario
 
 #: a commanded tension within this of the floor counts as at the floor [N]
@@ -95,18 +95,21 @@ def timeline(result, scenario, every=0.1, until=None):
 
 
 def outcome(result, free):
-    """The campaigns' verdict on a run: ``(success, text)``; ``free`` is its obstacle-free
-    twin's result, or None (then only the collision is judged)."""
+    """The hard campaign's verdict on a run (:func:`cablerobot.campaign_hard.succeeds`):
+    ``(success, text)``; ``free`` is its obstacle-free twin's result, or None (then only the
+    collision and the run's status are judged)."""
     error = result.summary["final_position_error_norm"]
     s = result.summary["obstacles"]
     if s["collided"]:
         return False, f"collision: {s['first_collision']} at {s['first_collision_time']:.3f} s"
+    if not result.ok:
+        return False, f"the run ended early: {result.summary['status']}"
     if free is None:
         return True, f"no collision; final error {error:.4f} m"
-    allowed = free.summary["final_position_error_norm"] + ERROR_MARGIN
-    ok = error <= allowed
+    free_error = free.summary["final_position_error_norm"]
+    ok = succeeds(result.ok, False, error, free_error)
     verdict = "success" if ok else "final error too large"
-    return ok, f"{verdict}: final error {error:.4f} m (allowed {allowed:.4f} m)"
+    return ok, f"{verdict}: final error {error:.4f} m (allowed {free_error + ERROR_MARGIN:.4f} m)"
 
 
 def main():

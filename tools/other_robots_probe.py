@@ -103,8 +103,7 @@ def run_probe(robot, runs, seed, law="cbf", duration=16.0, alpha=1.0, alpha_dist
         s = run.summary
         collided = bool(s["obstacles"].get("collided", False))
         error = s["final_position_error_norm"]
-        allowed = free.summary["final_position_error_norm"] + ch.ERROR_MARGIN
-        if s["completed"] and not collided and error <= allowed:
+        if ch.succeeds(s["completed"], collided, error, free.summary["final_position_error_norm"]):
             out["successes"] += 1
         else:
             out["collisions"] += collided

@@ -273,9 +273,14 @@ def _row(case, o, free):
     }
     row.update((k, o[k]) for k in OUTCOME_FIELDS)
     row["free_final_error"] = free["final_error"]
-    ok = not row["collided"] and row["final_error"] <= row["free_final_error"] + ERROR_MARGIN
-    row["success"] = bool(o["ok"] and ok)
+    row["success"] = succeeds(o["ok"], row["collided"], row["final_error"], free["final_error"])
     return row
+
+
+def succeeds(completed, collided, final_error, free_final_error):
+    """The hard campaign's rule for one run: it completed, nothing collided, and its final
+    position error [m] is at most ``ERROR_MARGIN`` above its obstacle-free twin's."""
+    return bool(completed and not collided and final_error <= free_final_error + ERROR_MARGIN)
 
 
 def run_cases(args):
