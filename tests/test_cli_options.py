@@ -153,6 +153,7 @@ def test_every_option_of_every_command_is_exercised_here():
         "test_reproduce.py",
         "test_sweep.py",
         "test_campaign_hard.py",
+        "test_campaign_robot.py",
     )
     elsewhere = "".join(Path(__file__).with_name(n).read_text() for n in others)
     missing = []

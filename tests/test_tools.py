@@ -27,46 +27,6 @@ def test_every_mutant_targets_one_line_of_the_present_source():
     assert len(mc.MUTANTS) >= 30
 
 
-def test_the_other_robots_probe_draws_tasks_that_fit_and_judges_them():
-    import numpy as np
-
-    import cablerobot as cr
-    from cablerobot.core.scene import clearances
-
-    probe = _tool("other_robots_probe")
-    robot = cr.load_robot("robocrane")
-    base = probe.base_scenario(robot, "cbf", 2.0, 1.0)
-    rng = np.random.default_rng(0)
-    drawn = [sc for sc in (probe.draw_case(rng, base) for _ in range(20)) if sc is not None]
-    assert drawn
-    for sc in drawn:
-        assert abs(np.linalg.norm(sc.goal[:3] - sc.start[:3]) - probe.MOVE) < 1e-12
-        for X in (sc.start, sc.goal):
-            ee, cab = clearances(X, 0.0, robot.anchors, robot.attachments,
-                                 sc.packed_obstacles(), robot.ee_radius)  # fmt: skip
-            assert min(ee.min(), cab.min()) >= probe.END_CLEARANCE
-    # --crossing: the sphere runs through the path's midpoint and rests at the mirror of its
-    # static place, as far outside the end-effector sphere's sweep on the other side
-    from cablerobot.core.scene import segment_distance
-
-    crossing = [sc for sc in (probe.draw_case(rng, base, 0.35) for _ in range(20)) if sc]
-    assert crossing
-    for sc in crossing:
-        ob = sc.obstacles[0]
-        mid = 0.5 * (sc.start[:3] + sc.goal[:3])
-        assert segment_distance(ob.points[0], ob.points[-1], mid) < 1e-9
-        off = np.linalg.norm(ob.points[-1] - mid) - robot.ee_radius - ob.radius
-        assert -1e-12 <= off <= 0.05 + 1e-12
-        np.testing.assert_array_equal(ob.center(ob.times[-1] + 5.0), ob.points[-1])
-    # --alpha-distance reaches the packed settings: α(d) from the end-effector's sphere
-    sphere = probe.base_scenario(robot, "cbf", 2.0, 1.0, "sphere")
-    assert sphere.packed_avoidance().alpha_offset == robot.ee_radius
-    assert base.packed_avoidance().alpha_offset == 0.0
-    out = probe.run_probe(robot, 2, seed=0, duration=2.0)
-    assert out["cases"] == 2
-    assert out["successes"] + len(out["failures"]) == 2
-
-
 def test_the_failure_timeline_ends_at_the_first_collision_and_names_its_part():
     import numpy as np
     import pytest

@@ -8,7 +8,9 @@ import os
 import sys
 import traceback
 import warnings
+from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -371,20 +373,69 @@ def _anchor_note(summary):
     return f" ({k} where an obstacle reaches over a cable anchor)" if k else ""
 
 
+#: the campaign options that only the robot campaign (``--kind robot``) takes
+_ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance")
+#: each campaign kind's default seed
+_CAMPAIGN_SEEDS = {"standard": 20261213, "hard": 20261214, "robot": 1}
+
+
+class _Study(NamedTuple):
+    """One campaign kind, as the ``campaign`` command drives it."""
+
+    draw: Callable  #: ``draw(n, seed)``: the cases
+    run: Callable  #: ``run(cases, engine)``: their rows
+    summarize: Callable  #: ``summarize(rows)``: the summary
+    scenario: Callable  #: ``scenario(case)``: the scenario a case runs
+    robot: str  #: the robot as a scenario file names it (bundled name or absolute path)
+
+
+def _campaign_study(args):
+    """The :class:`_Study` of ``args.kind`` (and, for ``robot``, its options)."""
+    from . import campaign, campaign_hard, campaign_robot
+    from .presets import names, resolve
+    from .robot_file import load_robot
+
+    given = [o for o in _ROBOT_CAMPAIGN_OPTIONS if getattr(args, o) is not None]
+    law = args.law
+    if args.kind != "robot":
+        if given:
+            flag = "--" + given[0].replace("_", "-")
+            raise ConfigError(f"{flag}: only the robot campaign (--kind robot) takes it; the "
+                              f"{args.kind} campaign draws ICaSbot's tasks")  # fmt: skip
+        kind = campaign_hard if args.kind == "hard" else campaign
+        return _Study(kind.draw_cases, lambda cases, eng: kind.run_campaign(cases, law, engine=eng),
+                      kind.summarize_campaign, lambda case: kind.case_scenario(case, law),
+                      "icasbot")  # fmt: skip
+    if args.robot is None:
+        raise ConfigError("--robot: the robot campaign needs a robot (a bundled name or a "
+                          "robot file)")  # fmt: skip
+    bundled = args.robot in names("robots")
+    ref = args.robot if bundled else str(resolve(args.robot, "robots").resolve())
+    settings = campaign_robot.RobotCampaign(
+        load_robot(args.robot),
+        crossing=0.0 if args.crossing is None else args.crossing,
+        alpha=1.0 if args.alpha is None else args.alpha,
+        alpha_distance=args.alpha_distance or "centre",
+    )
+    return _Study(lambda n, seed: campaign_robot.draw_cases(n, settings, seed),
+                  lambda cases, eng: campaign_robot.run_campaign(cases, settings, law, engine=eng),
+                  campaign_robot.summarize_campaign,
+                  lambda case: campaign_robot.case_scenario(case, settings, law), ref)  # fmt: skip
+
+
 def _cmd_campaign(args):
-    from . import campaign, campaign_hard
     from .scenario_writer import scenario_toml
 
     _out_file(args.out)
     if args.runs < 1:
         raise ConfigError(f"--runs: needs at least one case, got {args.runs}")
-    kind = campaign_hard if args.kind == "hard" else campaign
-    seed = args.seed if args.seed is not None else (20261214 if args.kind == "hard" else 20261213)
+    study = _campaign_study(args)
+    seed = args.seed if args.seed is not None else _CAMPAIGN_SEEDS[args.kind]
     failures_dir = _out_dir(args.save_failures, ".") if args.save_failures else None
-    cases = kind.draw_cases(args.runs, seed=seed)
-    rows = kind.run_campaign(cases, law=args.law, engine=_engine(args))
-    s = kind.summarize_campaign(rows)
-    bound = "the obstacle-free run's + 1 cm" if args.kind == "hard" else "1 cm"
+    cases = study.draw(args.runs, seed=seed)
+    rows = study.run(cases, _engine(args))
+    s = study.summarize(rows)
+    bound = "the obstacle-free run's + 1 cm" if args.kind != "standard" else "1 cm"
     print(
         f"{s['successes']} / {s['runs']} successful ({100 * s['success_rate']:.1f} %): "
         f"{s['collisions']} collisions{_anchor_note(s)}, "
@@ -402,10 +453,10 @@ def _cmd_campaign(args):
         print(f"  case {f['index']:4d} ({what}): {why}")
         if failures_dir is not None:
             row = rows[f["index"]]
-            sc = kind.case_scenario(cases[f["index"]], args.law)
+            sc = study.scenario(cases[f["index"]])
             text = scenario_toml(
                 sc,
-                "icasbot",
+                study.robot,
                 description=(
                     f"{args.kind} campaign, seed {seed}, case {f['index']}, law {args.law}: "
                     f"{why}; collided {row['collided']}, final error {row['final_error']!r} m"
@@ -419,6 +470,8 @@ def _cmd_campaign(args):
 
         s.update(kind=args.kind, seed=seed, law=args.law, cases=[asdict(c) for c in cases],
                  per_case=rows)  # fmt: skip
+        if args.kind == "robot":
+            s.update(robot=study.robot, crossing=args.crossing or 0.0)
         write_json(s, args.out)
     return 0
 

@@ -142,17 +142,30 @@ def build_parser(commands):
 
     s = sub.add_parser(
         "campaign",
-        help="randomised obstacle-avoidance campaign on ICaSbot (success rate)",
+        help="randomised obstacle-avoidance campaign (success rate)",
         description="standard: random start/goal poses with one static or crossing obstacle "
         "on or near the straight segment; success = no collision and final error below 1 cm. "
         "hard: two or three obstacles (on the path, beside a cable's sweep, one wandering "
         "through timed waypoints), Table III gains, 0.1 kg of unknown load; success = no "
-        "collision and a final error at most 1 cm above the obstacle-free run's.",
+        "collision and a final error at most 1 cm above the obstacle-free run's. Both draw "
+        "ICaSbot's tasks. robot: any robot (--robot): 0.3 m moves from its home pose, one "
+        "2-5 cm sphere beside the path's midpoint (static, or crossing with --crossing), the "
+        "hard campaign's controller without its ceiling, 16 s runs, the hard campaign's rule.",
     )
-    s.add_argument("--kind", choices=["standard", "hard"], default="standard",
+    s.add_argument("--kind", choices=["standard", "hard", "robot"], default="standard",
                    help="which campaign (default standard)")  # fmt: skip
     s.add_argument("--runs", type=int, default=200, help="number of cases (default 200)")
-    s.add_argument("--seed", type=int, help="random seed (default 20261213, hard 20261214)")
+    s.add_argument("--seed", type=int,
+                   help="random seed (default 20261213, hard 20261214, robot 1)")  # fmt: skip
+    s.add_argument("--robot", help="robot campaign: a bundled robot's name or a robot file")
+    s.add_argument("--crossing", type=float, metavar="V",
+                   help="robot campaign: the sphere crosses the path at up to V m/s "
+                   "(default 0: static)")  # fmt: skip
+    alpha_help = "robot campaign: c_alpha of the set points' distance (default 1)"
+    s.add_argument("--alpha", type=float, help=alpha_help)
+    s.add_argument("--alpha-distance", choices=["centre", "sphere"],
+                   help="robot campaign: alpha(d)'s d from the end-effector's centre "
+                   "(default) or its sphere")  # fmt: skip
     s.add_argument("--save-failures", metavar="DIR",
                    help="write each failed case as a scenario file that reproduces it")  # fmt: skip
     s.add_argument("--law", choices=["guarded", "paper", "cbf"], default="guarded")

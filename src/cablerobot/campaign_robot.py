@@ -1,0 +1,233 @@
+"""The avoidance campaign on any robot: one obstacle beside short moves from the home pose.
+
+The standard and hard campaigns (:mod:`cablerobot.campaign`, :mod:`cablerobot.campaign_hard`)
+draw ICaSbot's tasks: its task box, obstacles of a few centimetres, paths of a few tens of
+centimetres. A larger platform does not fit them (on CoGiRo, whose end-effector sphere has a
+radius of 0.98 m, every such obstacle overlaps the sphere at an end). This campaign draws
+tasks scaled to the robot instead. Each case
+
+1. moves the end-effector ``MOVE`` (0.3 m) from the robot's home pose in a random direction,
+   at the home orientation;
+2. puts one sphere of radius ``RADII`` (2–5 cm) beside the straight path's midpoint, 0–5 cm
+   outside the end-effector sphere's sweep there, on a random side;
+3. with a crossing speed ``V`` > 0 (:class:`RobotCampaign`), lets that sphere cross the path
+   instead, at a speed drawn in [0.2, 1] × ``V``: it passes its static place at a moment drawn
+   in [0.5, 2] s, goes on through the path's midpoint and rests at the mirror of its static
+   place, as far outside the sweep on the other side (moving on, it would sweep a large
+   robot's other cables for the rest of the run).
+
+A case is a task only where both ends keep ``END_CLEARANCE`` (4 cm, the hard campaign's) from
+the sphere (end-effector sphere and cables). The controller is the hard campaign's
+(:func:`cablerobot.campaign_hard.base_scenario`): Table III's weights, a model 0.1 kg short
+of the plant's payload and, under ``law = "cbf"``, its speed limit and refuges, but no
+ceiling (a fully constrained robot has anchors below its workspace). The safety sphere is the
+end-effector sphere's radius plus ``SENSING`` (0.25 m, ICaSbot's RR), since the laws measure
+it from the end-effector's centre. A run succeeds as in the hard campaign
+(:func:`cablerobot.campaign_hard.succeeds`): it completes, nothing collides, and its final
+position error is at most 1 cm above its obstacle-free twin's.
+"""
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from . import campaign_hard as ch
+from .batch import simulate_batch
+from .campaign import chunks, ends_clear
+from .errors import CableRobotError, ConfigError
+from .obstacles import ALPHA_DISTANCES, Obstacle
+from .parallel import pmap, workers
+from .robot import Robot
+
+#: how far each case moves the end-effector from the home pose [m]
+MOVE = 0.3
+#: radii of the drawn spheres [m]
+RADII = (0.02, 0.05)
+#: how far outside the end-effector sphere's sweep the sphere lies at the midpoint [m]
+BESIDE = (0.0, 0.05)
+#: the safety sphere's reach beyond the end-effector sphere [m] (ICaSbot's RR)
+SENSING = 0.25
+#: what both ends keep from the sphere for a case to count [m]
+END_CLEARANCE = ch.END_CLEARANCE
+#: a run's length [s]
+DURATION = 16.0
+#: a crossing sphere's speed, as a share of the campaign's crossing speed
+SPEED_SHARE = (0.2, 1.0)
+#: when a crossing sphere passes its static place [s]
+PASS_TIME = (0.5, 2.0)
+#: draws in a row that give no case before the draw gives up (the hard campaign's)
+MAX_MISSES = ch.MAX_MISSES
+
+
+@dataclass(frozen=True)
+class RobotCampaign:
+    """What a robot campaign draws on and runs with (picklable: its chunks carry it).
+
+    Parameters
+    ----------
+    robot : Robot
+    crossing : float
+        0: the sphere is static; > 0: it crosses the path at up to this speed [m/s].
+    alpha : float
+        ``c_α`` of the temporary set points' distance α(d) (Table III: 1).
+    alpha_distance : {"centre", "sphere"}
+        Where α(d)'s ``d`` is measured from (:class:`cablerobot.obstacles.AvoidanceSettings`).
+    duration : float
+        Each run's length [s].
+    """
+
+    robot: Robot
+    crossing: float = 0.0
+    alpha: float = 1.0
+    alpha_distance: str = "centre"
+    duration: float = DURATION
+
+    def __post_init__(self):
+        if not isinstance(self.robot, Robot):
+            raise ConfigError(f"robot campaign: robot must be a Robot, got {type(self.robot)}")
+        if not (math.isfinite(self.crossing) and self.crossing >= 0.0):
+            raise ConfigError(f"crossing: must be a speed of 0 or more [m/s], got {self.crossing}")
+        if not (math.isfinite(self.alpha) and self.alpha > 0.0):
+            raise ConfigError(f"alpha: must be a positive factor, got {self.alpha}")
+        if self.alpha_distance not in ALPHA_DISTANCES:
+            raise ConfigError(f"alpha_distance: one of {ALPHA_DISTANCES}, "
+                              f"got {self.alpha_distance!r}")  # fmt: skip
+        if not (math.isfinite(self.duration) and self.duration > 0.0):
+            raise ConfigError(f"duration: must be a positive time [s], got {self.duration}")
+
+
+@dataclass(frozen=True)
+class RobotCase:
+    """One random case (plain data): the goal's position [m] and the sphere as
+    ``(radius, times, points, velocity, role)``, as :class:`cablerobot.campaign_hard.HardCase`
+    stores its obstacles (``role`` ``"beside"`` or ``"crossing"``)."""
+
+    index: int
+    goal: tuple
+    obstacles: tuple
+
+
+def base_scenario(settings, law="cbf"):
+    """The campaign's scenario on ``settings.robot``, at rest at its home pose (see the module
+    docstring)."""
+    robot = settings.robot
+    hard = ch.base_scenario(law, settings.duration)
+    avoidance = replace(hard.avoidance, safety_radius=robot.ee_radius + SENSING,
+                        alpha=settings.alpha, alpha_distance=settings.alpha_distance,
+                        ceiling_gap=None)  # fmt: skip
+    home = np.asarray(robot.home_pose, float)
+    return hard.with_changes(robot=robot, start=home, goal=home, avoidance=avoidance,
+                             name="campaign-robot")  # fmt: skip
+
+
+def obstacles_of(case):
+    """The case's :class:`Obstacle` objects."""
+    return ch.obstacles_of(case)
+
+
+def _packed(ob, role):
+    return (ob.radius, tuple(ob.times), tuple(map(tuple, ob.points)), tuple(ob.velocity), role)
+
+
+def draw_case(rng, index, base, crossing=0.0):
+    """One case drawn with ``rng`` on ``base`` (:func:`base_scenario`), or None where it is no
+    task (an end too near the sphere, or a goal the robot cannot hold)."""
+    robot = base.robot
+    home = base.start
+    way = rng.normal(size=3)
+    way /= np.linalg.norm(way)
+    goal = home.copy()
+    goal[:3] += MOVE * way
+    side = np.cross(way, rng.normal(size=3))
+    side /= np.linalg.norm(side)
+    radius = rng.uniform(*RADII)
+    mid = 0.5 * (home[:3] + goal[:3])
+    beside = mid + (robot.ee_radius + radius + rng.uniform(*BESIDE)) * side
+    if crossing <= 0.0:
+        ob, role = Obstacle.moving(beside, np.zeros(3), radius), "beside"
+    else:
+        speed = rng.uniform(*SPEED_SHARE) * crossing
+        t_pass = rng.uniform(*PASS_TIME)
+        mirror = 2.0 * mid - beside
+        t_stop = t_pass + np.linalg.norm(beside - mirror) / speed
+        ob = Obstacle.path([0.0, t_stop], [beside + speed * t_pass * side, mirror], radius)
+        role = "crossing"
+    try:
+        base.with_changes(goal=goal, obstacles=(ob,))  # validates the goal and the start
+    except CableRobotError:
+        return None
+    if not ends_clear(base, (ob,), home[:3], goal[:3], END_CLEARANCE):
+        return None
+    return RobotCase(index, tuple(goal[:3]), (_packed(ob, role),))
+
+
+def draw_cases(n, settings, seed=1):
+    """Draw ``n`` cases for ``settings`` (a :class:`RobotCampaign`); reproducible for a seed.
+
+    Raises
+    ------
+    ConfigError
+        ``MAX_MISSES`` draws in a row gave no task (the robot's home pose too near every
+        sphere drawn, or no move from it the robot can hold).
+    """
+    rng = np.random.default_rng(seed)
+    base = base_scenario(settings)  # the draw does not depend on the law
+    cases, misses = [], 0
+    while len(cases) < n:
+        if misses >= MAX_MISSES:
+            raise ConfigError(
+                f"robot campaign: no valid case in {MAX_MISSES} draws in a row ({len(cases)} "
+                f"of {n} drawn) on robot {settings.robot.name!r}: every {MOVE} m move from its "
+                "home pose was a pose it cannot hold, or an end (the start at t = 0, the goal at "
+                f"the run's end) was within {END_CLEARANCE:g} m of the sphere"
+            )
+        case = draw_case(rng, len(cases), base, settings.crossing)
+        misses = 0 if case is not None else misses + 1
+        if case is not None:
+            cases.append(case)
+    return cases
+
+
+def case_scenario(case, settings, law="cbf", base=None):
+    """The scenario of one case (what :func:`run_cases` simulates); ``base``, if given, is
+    :func:`base_scenario` of ``settings`` and ``law``, built once for many cases."""
+    base = base or base_scenario(settings, law)
+    return base.with_changes(goal=[*case.goal, *base.start[3:]], obstacles=obstacles_of(case),
+                             name=f"campaign-robot-case{case.index}")  # fmt: skip
+
+
+def _row(case, o, free, settings):
+    """A case's row from its outcome and its obstacle-free twin's."""
+    moving = case.obstacles[0][4] == "crossing"
+    row = {"index": case.index, "moving": moving, "obstacles": 1,
+           "anchor_clearance": ch.anchor_clearance(obstacles_of(case), settings.robot.anchors,
+                                                   settings.duration)}  # fmt: skip
+    row.update((k, o[k]) for k in ch.OUTCOME_FIELDS)
+    row["free_final_error"] = free["final_error"]
+    row["success"] = ch.succeeds(o["ok"], row["collided"], row["final_error"], free["final_error"])
+    return row
+
+
+def run_cases(args):
+    """Run a chunk ``(cases, law, settings)`` and the cases' obstacle-free twins in compiled
+    batches; returns plain dicts, in order."""
+    cases, law, settings = args
+    base = base_scenario(settings, law)
+    scs = [case_scenario(c, settings, law, base) for c in cases]
+    outcomes = simulate_batch(scs + [sc.with_changes(obstacles=()) for sc in scs])
+    k = len(cases)
+    return [_row(c, outcomes[i], outcomes[k + i], settings) for i, c in enumerate(cases)]
+
+
+def run_campaign(cases, settings, law="cbf", n_workers=None, engine=None):
+    """Run every case on ``engine`` (default this machine's cores), in compiled batches;
+    per-case dicts in order (summarise them with
+    :func:`cablerobot.campaign_hard.summarize_campaign`)."""
+    size = engine.n_workers if engine is not None else (n_workers or workers())
+    parts = pmap(run_cases, [(c, law, settings) for c in chunks(list(cases), size)], n_workers,
+                 engine=engine)  # fmt: skip
+    return [row for part in parts for row in part]
+
+
+summarize_campaign = ch.summarize_campaign

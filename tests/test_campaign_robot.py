@@ -1,0 +1,154 @@
+"""The robot campaign: tasks scaled to any robot, its rule, its CLI and its saved failures."""
+
+import json
+
+import numpy as np
+import pytest
+
+import cablerobot as cr
+from cablerobot import campaign_hard as ch
+from cablerobot import campaign_robot as crb
+from cablerobot.cli import main
+from cablerobot.core.scene import clearances, segment_distance
+
+
+@pytest.fixture(scope="module")
+def robocrane():
+    return cr.load_robot("robocrane")
+
+
+def test_draws_fit_the_robot_and_are_reproducible(robocrane):
+    settings = crb.RobotCampaign(robocrane)
+    cases = crb.draw_cases(8, settings, seed=0)
+    assert [c.index for c in cases] == list(range(8))
+    assert crb.draw_cases(8, settings, seed=0) == cases
+    assert crb.draw_cases(8, settings, seed=1) != cases
+    home = np.asarray(robocrane.home_pose, float)
+    for case in cases:
+        sc = crb.case_scenario(case, settings)
+        assert abs(np.linalg.norm(sc.goal[:3] - home[:3]) - crb.MOVE) < 1e-12
+        np.testing.assert_array_equal(sc.start, home)
+        np.testing.assert_array_equal(sc.goal[3:], home[3:])
+        (radius, _, (point,), _, role), = case.obstacles  # fmt: skip
+        assert role == "beside" and crb.RADII[0] <= radius <= crb.RADII[1]
+        # beside the midpoint, 0-5 cm outside the end-effector sphere's sweep
+        mid = 0.5 * (home[:3] + sc.goal[:3])
+        reach = robocrane.ee_radius + radius
+        off = segment_distance(home[:3], sc.goal[:3], np.array(point)) - reach
+        assert crb.BESIDE[0] - 1e-12 <= off <= crb.BESIDE[1] + 1e-12
+        assert np.linalg.norm(np.array(point) - mid) == pytest.approx(off + reach)
+        for X, t in ((sc.start, 0.0), (sc.goal, sc.duration)):
+            ee, cab = clearances(X, t, robocrane.anchors, robocrane.attachments,
+                                 sc.packed_obstacles(), robocrane.ee_radius)  # fmt: skip
+            assert min(ee.min(), cab.min()) >= crb.END_CLEARANCE
+
+
+def test_a_crossing_sphere_runs_through_the_midpoint_and_rests_at_the_mirror(robocrane):
+    settings = crb.RobotCampaign(robocrane, crossing=0.35)
+    for case in crb.draw_cases(8, settings, seed=0):
+        sc = crb.case_scenario(case, settings)
+        ob = sc.obstacles[0]
+        assert ob.name == "crossing"
+        mid = 0.5 * (sc.start[:3] + sc.goal[:3])
+        assert segment_distance(ob.points[0], ob.points[-1], mid) < 1e-9
+        off = np.linalg.norm(ob.points[-1] - mid) - robocrane.ee_radius - ob.radius
+        assert -1e-12 <= off <= crb.BESIDE[1] + 1e-12
+        np.testing.assert_array_equal(ob.center(ob.times[-1] + 5.0), ob.points[-1])
+        speed = np.linalg.norm(ob.points[-1] - ob.points[0]) / ob.times[-1]
+        assert 0.2 * 0.35 - 1e-12 <= speed <= 0.35 + 1e-12
+
+
+def test_the_settings_reach_the_controller(robocrane):
+    base = crb.base_scenario(crb.RobotCampaign(robocrane), "cbf")
+    sphere = crb.base_scenario(crb.RobotCampaign(robocrane, alpha=0.3, alpha_distance="sphere"))
+    assert sphere.packed_avoidance().alpha_offset == robocrane.ee_radius
+    assert base.packed_avoidance().alpha_offset == 0.0
+    assert (sphere.avoidance.alpha, base.avoidance.alpha) == (0.3, 1.0)
+    assert base.avoidance.safety_radius == pytest.approx(robocrane.ee_radius + crb.SENSING)
+    assert base.avoidance.ceiling_gap is None  # no ceiling on a robot of any shape
+    hard = ch.base_scenario("cbf")
+    assert base.avoidance.speed_limit == hard.avoidance.speed_limit
+    assert base.model_payload == hard.model_payload and base.payload == hard.payload
+
+
+@pytest.mark.parametrize("field, value", [("crossing", -0.1), ("crossing", np.nan),
+                                          ("alpha", 0.0), ("alpha_distance", "rim"),
+                                          ("duration", 0.0)])  # fmt: skip
+def test_bad_settings_are_refused_by_name(robocrane, field, value):
+    with pytest.raises(cr.ConfigError, match=field):
+        crb.RobotCampaign(robocrane, **{field: value})
+
+
+def test_a_robot_with_no_task_is_refused_not_drawn_forever(robocrane, monkeypatch):
+    monkeypatch.setattr(crb, "MAX_MISSES", 20)
+    monkeypatch.setattr(crb, "END_CLEARANCE", 100.0)  # no end keeps 100 m from the sphere
+    with pytest.raises(cr.ConfigError, match=r"no valid case in 20 draws .* 'robocrane'"):
+        crb.draw_cases(2, crb.RobotCampaign(robocrane), seed=0)
+
+
+def test_rows_follow_the_hard_campaigns_rule(robocrane):
+    settings = crb.RobotCampaign(robocrane, crossing=0.35)
+    cases = crb.draw_cases(3, settings, seed=6)
+    rows = crb.run_campaign(cases, settings, "cbf", n_workers=1)
+    assert [r["index"] for r in rows] == [0, 1, 2]
+    for case, row in zip(cases, rows, strict=True):
+        sc = crb.case_scenario(case, settings, "cbf")
+        r = cr.simulate(sc, warn=False)
+        free = cr.simulate(sc.with_changes(obstacles=()), warn=False)
+        assert row["final_error"] == r.summary["final_position_error_norm"]
+        assert row["free_final_error"] == free.summary["final_position_error_norm"]
+        assert row["moving"]
+        ok = r.summary["completed"] and not row["collided"]
+        assert row["success"] == (ok and row["final_error"] <= row["free_final_error"] + 0.01)
+    s = crb.summarize_campaign(rows)
+    assert s["runs"] == 3 and s["successes"] == sum(r["success"] for r in rows)
+
+
+def test_the_cli_runs_a_robot_file_and_its_failures_reproduce(robocrane, tmp_path, capsys):
+    from cablerobot.presets import resolve
+
+    robot_file = tmp_path / "crane.toml"
+    robot_file.write_text(resolve("robocrane", "robots").read_text())
+    out, folder = tmp_path / "c.json", tmp_path / "fail"
+    # seed 6 with a crossing sphere: its first two cases end held far from their goals
+    argv = ["campaign", "--kind", "robot", "--robot", str(robot_file), "--law", "cbf",
+            "--crossing", "0.35", "--runs", "2", "--seed", "6", "--workers", "1",
+            "--save-failures", str(folder), "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    s = json.loads(out.read_text())
+    assert (s["kind"], s["seed"], s["crossing"]) == ("robot", 6, 0.35)
+    assert s["robot"] == str(robot_file.resolve())
+    rows = {r["index"]: r for r in s["per_case"]}
+    files = sorted(folder.glob("robot-seed6-case*.toml"))
+    assert len(files) == sum(not r["success"] for r in rows.values()) > 0
+    for f in files:
+        index = int(f.stem.split("case")[-1])
+        sc = cr.load_scenario(f)
+        assert sc.robot.n_cables == robocrane.n_cables
+        r = cr.simulate(sc, warn=False)
+        assert r.summary["obstacles"]["collided"] == rows[index]["collided"]
+        assert r.summary["final_position_error_norm"] == rows[index]["final_error"]
+
+
+def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    common = ["campaign", "--kind", "robot", "--robot", "robocrane", "--law", "cbf", "--runs",
+              "2", "--workers", "1"]  # fmt: skip
+    assert main([*common, "--out", str(a)]) == 0
+    assert main([*common, "--alpha", "0.3", "--alpha-distance", "sphere", "--out", str(b)]) == 0
+    sa, sb = json.loads(a.read_text()), json.loads(b.read_text())
+    assert (sa["robot"], sa["seed"], sa["crossing"]) == ("robocrane", 1, 0.0)
+    assert sa["cases"] == sb["cases"]  # the same draws; another law's settings
+    assert [r["final_error"] for r in sa["per_case"]] != [r["final_error"] for r in sb["per_case"]]
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--kind", "hard", "--crossing", "0.2"], "--crossing: only the robot campaign"),
+    (["--alpha", "0.3"], "--alpha: only the robot campaign"),
+    (["--kind", "standard", "--robot", "cogiro"], "--robot: only the robot campaign"),
+    (["--kind", "robot"], "--robot: the robot campaign needs a robot"),
+    (["--kind", "robot", "--robot", "nosuchrobot"], "nosuchrobot"),
+])  # fmt: skip
+def test_the_cli_refuses_robot_options_where_they_do_not_apply(argv, message, capsys):
+    assert main(["campaign", "--runs", "1", *argv]) == 2
+    assert message in capsys.readouterr().err
