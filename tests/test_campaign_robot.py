@@ -152,3 +152,12 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
 def test_the_cli_refuses_robot_options_where_they_do_not_apply(argv, message, capsys):
     assert main(["campaign", "--runs", "1", *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_on_dask_the_robot_travels_with_its_chunks(tmp_path, capsys):
+    local, dask = tmp_path / "l.json", tmp_path / "d.json"
+    common = ["campaign", "--kind", "robot", "--robot", "robocrane", "--law", "cbf", "--runs",
+              "2", "--seed", "6", "--crossing", "0.35"]  # fmt: skip
+    assert main([*common, "--workers", "1", "--out", str(local)]) == 0
+    assert main([*common, "--engine", "dask", "--workers", "2", "--out", str(dask)]) == 0
+    assert json.loads(local.read_text())["per_case"] == json.loads(dask.read_text())["per_case"]
