@@ -129,7 +129,7 @@ MUTANTS = (
     Mutant("core/avoidance_paper.py", "    return np.sqrt(d_ie / (4.0 * d)) * (1.0 - min(s, 1.0)), max(s, 0.0)",
            "    return np.sqrt(d_ie / (2.0 * d)) * (1.0 - min(s, 1.0)), max(s, 0.0)",
            "Eq. (17): 2 d instead of 4 d", T_AVP),
-    Mutant("core/avoidance_guarded.py", "    return axpy(radius / nd, d, center)", "    return axpy(nd / radius, d, center)",
+    Mutant("core/avoidance_guarded.py", "    return axpy(radius / ne, e, center)", "    return axpy(ne / radius, e, center)",
            "set point kept outside: ratio inverted", T_AVG),
     Mutant("core/avoidance_threat.py", "    bound = (SPEED_GAIN * (v_allowed - v_close) - a_b * v_close / v_allowed) / lam",
            "    bound = (SPEED_GAIN * (v_allowed - v_close) + a_b * v_close / v_allowed) / lam",

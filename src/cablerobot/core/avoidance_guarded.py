@@ -155,23 +155,22 @@ def slide_direction(V2, to_anchors, to_goal, V1, V1_fallback):
 @njit(cache=True, _nrt=False)
 def keep_outside(center, point, radius):
     """``point`` moved radially onto the sphere (``center``, ``radius``) if it lies inside."""
-    d = sub(point, center)
-    nd = norm(d)
-    if nd < TINY_OFFSET:
+    e = sub(point, center)
+    ne = norm(e)
+    length = ne
+    if ne < TINY_OFFSET:
         # the squares of so short an offset are subnormal or vanish, so its norm is inexact
         # (0.13 % off at 1.7e-161 m) or zero: it is scaled by its largest component first
-        s = max(abs(d[0]), abs(d[1]), abs(d[2]))
+        s = max(abs(e[0]), abs(e[1]), abs(e[2]))
         if s == 0.0:
             # at the centre: no direction to push along; the caller's tangent already moved it
             return point
-        e = (d[0] / s, d[1] / s, d[2] / s)
+        e = (e[0] / s, e[1] / s, e[2] / s)
         ne = norm(e)
-        if s * ne >= radius:
-            return point
-        return axpy(radius / ne, e, center)
-    if nd >= radius:
+        length = s * ne
+    if length >= radius:
         return point
-    return axpy(radius / nd, d, center)
+    return axpy(radius / ne, e, center)
 
 
 @njit(cache=True, inline="always")
