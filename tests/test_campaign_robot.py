@@ -161,3 +161,29 @@ def test_on_dask_the_robot_travels_with_its_chunks(tmp_path, capsys):
     assert main([*common, "--workers", "1", "--out", str(local)]) == 0
     assert main([*common, "--engine", "dask", "--workers", "2", "--out", str(dask)]) == 0
     assert json.loads(local.read_text())["per_case"] == json.loads(dask.read_text())["per_case"]
+
+
+def test_a_caspr_model_runs_and_its_cases_are_written_as_files_that_reload(tmp_path, capsys):
+    from pathlib import Path
+
+    from cablerobot.scenario_writer import scenario_toml
+
+    folder = Path(__file__).with_name("data") / "caspr" / "IPAnema_1"
+    out = tmp_path / "c.json"
+    argv = ["campaign", "--kind", "robot", "--robot", str(folder), "--law", "cbf", "--runs", "1",
+            "--workers", "1", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    s = json.loads(out.read_text())
+    assert s["robot"] == str(folder.resolve()) and s["runs"] == 1
+    # what --save-failures writes for a case names the model by that path, and reloads to it
+    settings = crb.RobotCampaign(cr.load_robot(folder))
+    case = crb.RobotCase(**{**s["cases"][0], "obstacles": tuple(
+        (r, tuple(t), tuple(map(tuple, p)), tuple(v), role)
+        for r, t, p, v, role in s["cases"][0]["obstacles"])})  # fmt: skip
+    sc = crb.case_scenario(case, settings, "cbf")
+    f = tmp_path / "case.toml"
+    f.write_text(scenario_toml(sc, s["robot"]))
+    again = cr.load_scenario(f)
+    np.testing.assert_array_equal(again.robot.anchors, sc.robot.anchors)
+    r = cr.simulate(again, warn=False)
+    assert r.summary["final_position_error_norm"] == s["per_case"][0]["final_error"]

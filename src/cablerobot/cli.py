@@ -392,7 +392,7 @@ class _Study(NamedTuple):
 def _campaign_study(args):
     """The :class:`_Study` of ``args.kind`` (and, for ``robot``, its options)."""
     from . import campaign, campaign_hard, campaign_robot
-    from .presets import names, resolve
+    from .presets import names
     from .robot_file import load_robot
 
     given = [o for o in _ROBOT_CAMPAIGN_OPTIONS if getattr(args, o) is not None]
@@ -409,10 +409,10 @@ def _campaign_study(args):
     if args.robot is None:
         raise ConfigError("--robot: the robot campaign needs a robot (a bundled name or a "
                           "robot file)")  # fmt: skip
-    bundled = args.robot in names("robots")
-    ref = args.robot if bundled else str(resolve(args.robot, "robots").resolve())
+    robot = load_robot(args.robot)  # a bundled name, a robot file or a CASPR model
+    ref = args.robot if args.robot in names("robots") else str(Path(args.robot).resolve())
     settings = campaign_robot.RobotCampaign(
-        load_robot(args.robot),
+        robot,
         crossing=0.0 if args.crossing is None else args.crossing,
         alpha=1.0 if args.alpha is None else args.alpha,
         alpha_distance=args.alpha_distance or "centre",
