@@ -233,10 +233,12 @@ def chunks(items, n_workers):
     return [items[i : i + size] for i in range(0, len(items), size)]
 
 
-def run_chunked(func, cases, law, n_workers=None, engine=None):
-    """``func((chunk, law))`` over chunks of ``cases`` on the engine; the rows, in case order."""
+def run_chunked(func, cases, law, n_workers=None, engine=None, extra=()):
+    """``func((chunk, law, *extra))`` over chunks of ``cases`` on the engine; the rows, in case
+    order (``extra``: what else every chunk needs, picklable)."""
     size = engine.n_workers if engine is not None else (n_workers or workers())
-    parts = pmap(func, [(c, law) for c in chunks(list(cases), size)], n_workers, engine=engine)
+    parts = pmap(func, [(c, law, *extra) for c in chunks(list(cases), size)], n_workers,
+                 engine=engine)  # fmt: skip
     return [row for part in parts for row in part]
 
 

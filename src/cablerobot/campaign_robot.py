@@ -34,10 +34,9 @@ import numpy as np
 
 from . import campaign_hard as ch
 from .batch import simulate_batch
-from .campaign import chunks, ends_clear
+from .campaign import ends_clear, run_chunked
 from .errors import CableRobotError, ConfigError
 from .obstacles import ALPHA_DISTANCES, Obstacle
-from .parallel import pmap, workers
 from .robot import Robot
 
 #: how far each case moves the end-effector from the home pose [m]
@@ -224,10 +223,7 @@ def run_campaign(cases, settings, law="cbf", n_workers=None, engine=None):
     """Run every case on ``engine`` (default this machine's cores), in compiled batches;
     per-case dicts in order (summarise them with
     :func:`cablerobot.campaign_hard.summarize_campaign`)."""
-    size = engine.n_workers if engine is not None else (n_workers or workers())
-    parts = pmap(run_cases, [(c, law, settings) for c in chunks(list(cases), size)], n_workers,
-                 engine=engine)  # fmt: skip
-    return [row for part in parts for row in part]
+    return run_chunked(run_cases, cases, law, n_workers, engine, (settings,))
 
 
 summarize_campaign = ch.summarize_campaign
