@@ -297,3 +297,26 @@ def test_the_alpha_distance_is_the_centre_unless_set(tmp_path):
     f.write_text(f.read_text().replace('alpha_distance = "sphere"', 'alpha_distance = "rim"'))
     with pytest.raises(cr.ConfigError, match=r"avoidance\.alpha_distance"):
         cr.load_scenario(f)
+
+
+def test_the_slide_keeps_no_hand_unless_set(tmp_path):
+    sc = cr.load_scenario("sec33-moving")
+    av = sc.avoidance
+    assert av.slide_hand is False and av.pack(0.1).slide_hand is False
+    with pytest.raises(cr.ConfigError, match="slide_hand: the barrier filter's"):
+        dataclasses.replace(av, slide_hand=True)  # sec33-moving runs the guarded law
+    av = dataclasses.replace(av, law="cbf")
+    assert dataclasses.replace(av, slide_hand=True).pack(0.1).slide_hand is True
+    with pytest.raises(cr.ConfigError, match="slide_hand"):
+        dataclasses.replace(av, slide_hand="yes")
+    # written only where set, and read back
+    for value in (False, True):
+        f = tmp_path / f"{value}.toml"
+        text = scenario_toml(sc.with_changes(avoidance=dataclasses.replace(av, slide_hand=value)),
+                             sc.robot.name)  # fmt: skip
+        assert ("slide_hand" in text) == value
+        f.write_text(text)
+        assert cr.load_scenario(f).avoidance.slide_hand is value
+    f.write_text(f.read_text().replace("slide_hand = true", "slide_hand = 1"))
+    with pytest.raises(cr.ConfigError, match=r"avoidance\.slide_hand"):
+        cr.load_scenario(f)

@@ -133,3 +133,15 @@ def test_keep_outside_moves_an_inner_point_radially_onto_the_sphere(c, p, radius
     else:
         assert np.linalg.norm(out - c) == pytest.approx(radius, rel=1e-12)
         np.testing.assert_allclose((out - c) / radius, (p - c) / d, atol=1e-12)  # same ray
+
+
+def test_the_slide_keeps_its_hand_through_a_flip():
+    hand = np.zeros((2, 3))
+    assert avg.keep_hand((0.0, 1.0, 0.0), hand, 1) == (0.0, 1.0, 0.0)  # none yet: as it is
+    np.testing.assert_array_equal(hand, [[0, 0, 0], [0, 1, 0]])
+    assert avg.keep_hand((0.6, 0.8, 0.0), hand, 1) == (0.6, 0.8, 0.0)  # a turn is followed
+    # more than a right angle in one step: taken on the side it was on
+    assert avg.keep_hand((-0.8, -0.6, 0.0), hand, 1) == (0.8, 0.6, 0.0)
+    np.testing.assert_array_equal(hand[1], [0.8, 0.6, 0.0])
+    assert avg.keep_hand((0.0, 0.0, 1.0), hand, 1) == (0.0, 0.0, 1.0)  # a right angle is not
+    np.testing.assert_array_equal(hand[0], 0.0)  # each obstacle has its own

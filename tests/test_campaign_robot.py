@@ -137,7 +137,8 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     assert main([*common, "--out", str(a)]) == 0
     assert main([*common, "--alpha", "0.3", "--alpha-distance", "sphere", "--out", str(b)]) == 0
     sa, sb = json.loads(a.read_text()), json.loads(b.read_text())
-    assert (sa["robot"], sa["seed"], sa["crossing"]) == ("robocrane", 1, 0.0)
+    assert (sa["robot"], sa["seed"], sa["crossing"], sa["slide_hand"]) == ("robocrane", 1, 0.0,
+                                                                           False)  # fmt: skip
     assert sa["cases"] == sb["cases"]  # the same draws; another law's settings
     assert [r["final_error"] for r in sa["per_case"]] != [r["final_error"] for r in sb["per_case"]]
 
@@ -148,6 +149,7 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     (["--kind", "standard", "--robot", "cogiro"], "--robot: only the robot campaign"),
     (["--kind", "robot"], "--robot: the robot campaign needs a robot"),
     (["--kind", "robot", "--robot", "nosuchrobot"], "nosuchrobot"),
+    (["--kind", "hard", "--slide-hand"], "--slide-hand: only the robot campaign"),
 ])  # fmt: skip
 def test_the_cli_refuses_robot_options_where_they_do_not_apply(argv, message, capsys):
     assert main(["campaign", "--runs", "1", *argv]) == 2
@@ -187,3 +189,46 @@ def test_a_caspr_model_runs_and_its_cases_are_written_as_files_that_reload(tmp_p
     np.testing.assert_array_equal(again.robot.anchors, sc.robot.anchors)
     r = cr.simulate(again, warn=False)
     assert r.summary["final_position_error_norm"] == s["per_case"][0]["final_error"]
+
+
+def _setpoint_turns(r):
+    """Scalar products of the end-effector's set-point offsets (set point minus position,
+    obstacle 1) at consecutive samples where its set point acts: negative at a flip."""
+    active = r.avoidance["ee_active"][:, 0] > 0
+    offset = r.avoidance["setpoints"][:, 0, :] - r.X[:, :3]
+    return np.einsum("ij,ij->i", offset[1:], offset[:-1])[active[1:] & active[:-1]]
+
+
+def test_with_its_hand_kept_a_platform_goes_round_a_resting_obstacle():
+    # CoGiRo, seed 6's first case: the crossing obstacle lifts the platform 2 m and rests under
+    # it, with the goal straight behind it, where the slide's tangent sits on a knife-edge
+    cogiro = cr.load_robot("cogiro")
+    case = crb.draw_cases(1, crb.RobotCampaign(cogiro, crossing=0.35), seed=6)[0]
+    runs = {}
+    for hand in (False, True):
+        st = crb.RobotCampaign(cogiro, crossing=0.35, slide_hand=hand)
+        runs[hand] = cr.simulate(crb.case_scenario(case, st, "cbf"), warn=False)
+    # without it the set point flips (101 times) and the platform stays 1.88 m off its goal,
+    # in a 44 Hz limit cycle
+    assert _setpoint_turns(runs[False]).min() < 0.0
+    assert runs[False].summary["final_position_error_norm"] > 1.0
+    r = runs[True]
+    turns = _setpoint_turns(r)
+    assert len(turns) > 1000 and turns.min() > 0.0
+    assert not r.summary["obstacles"]["collided"]
+    assert r.summary["final_position_error_norm"] < 0.1
+    # the guarded law refuses it: there it struck a cable in this case
+    with pytest.raises(cr.ConfigError, match="slide_hand: the barrier filter's"):
+        crb.base_scenario(crb.RobotCampaign(cogiro, slide_hand=True), "guarded")
+
+
+def test_the_cli_keeps_the_slides_hand_on_asking(tmp_path, capsys):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    common = ["campaign", "--kind", "robot", "--robot", "cogiro", "--law", "cbf", "--runs", "1",
+              "--seed", "6", "--crossing", "0.35", "--workers", "1"]  # fmt: skip
+    assert main([*common, "--out", str(a)]) == 0
+    assert main([*common, "--slide-hand", "--out", str(b)]) == 0
+    sa, sb = json.loads(a.read_text()), json.loads(b.read_text())
+    assert (sa["slide_hand"], sb["slide_hand"]) == (False, True) and sa["cases"] == sb["cases"]
+    errors = [s["per_case"][0]["final_error"] for s in (sa, sb)]
+    assert errors[1] < 0.1 < 1.0 < errors[0]  # the case above

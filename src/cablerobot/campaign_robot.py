@@ -74,6 +74,9 @@ class RobotCampaign:
         Where α(d)'s ``d`` is measured from (:class:`cablerobot.obstacles.AvoidanceSettings`).
     duration : float
         Each run's length [s].
+    slide_hand : bool
+        The avoidance setting of that name
+        (:class:`cablerobot.obstacles.AvoidanceSettings`; off, as by default).
     """
 
     robot: Robot
@@ -81,6 +84,7 @@ class RobotCampaign:
     alpha: float = 1.0
     alpha_distance: str = "centre"
     duration: float = DURATION
+    slide_hand: bool = False
 
     def __post_init__(self):
         if not isinstance(self.robot, Robot):
@@ -114,7 +118,7 @@ def base_scenario(settings, law="cbf"):
     hard = ch.base_scenario(law, settings.duration)
     avoidance = replace(hard.avoidance, safety_radius=robot.ee_radius + SENSING,
                         alpha=settings.alpha, alpha_distance=settings.alpha_distance,
-                        ceiling_gap=None)  # fmt: skip
+                        ceiling_gap=None, slide_hand=settings.slide_hand)  # fmt: skip
     home = np.asarray(robot.home_pose, float)
     return hard.with_changes(robot=robot, start=home, goal=home, avoidance=avoidance,
                              name="campaign-robot")  # fmt: skip

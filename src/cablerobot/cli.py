@@ -374,7 +374,7 @@ def _anchor_note(summary):
 
 
 #: the campaign options that only the robot campaign (``--kind robot``) takes
-_ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance")
+_ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance", "slide_hand")
 #: each campaign kind's default seed
 _CAMPAIGN_SEEDS = {"standard": 20261213, "hard": 20261214, "robot": 1}
 
@@ -416,6 +416,7 @@ def _campaign_study(args):
         crossing=0.0 if args.crossing is None else args.crossing,
         alpha=1.0 if args.alpha is None else args.alpha,
         alpha_distance=args.alpha_distance or "centre",
+        slide_hand=bool(args.slide_hand),
     )
     return _Study(lambda n, seed: campaign_robot.draw_cases(n, settings, seed),
                   lambda cases, eng: campaign_robot.run_campaign(cases, settings, law, engine=eng),
@@ -471,7 +472,8 @@ def _cmd_campaign(args):
         s.update(kind=args.kind, seed=seed, law=args.law, cases=[asdict(c) for c in cases],
                  per_case=rows)  # fmt: skip
         if args.kind == "robot":
-            s.update(robot=study.robot, crossing=args.crossing or 0.0)
+            s.update(robot=study.robot, crossing=args.crossing or 0.0,
+                     slide_hand=bool(args.slide_hand))  # fmt: skip
         write_json(s, args.out)
     return 0
 

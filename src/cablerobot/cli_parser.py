@@ -166,6 +166,8 @@ def build_parser(commands):
     s.add_argument("--alpha-distance", choices=["centre", "sphere"],
                    help="robot campaign: alpha(d)'s d from the end-effector's centre "
                    "(default) or its sphere")  # fmt: skip
+    hand_help = "robot campaign: a slide round an obstacle keeps its side (slide_hand)"
+    s.add_argument("--slide-hand", action="store_true", default=None, help=hand_help)
     s.add_argument("--save-failures", metavar="DIR",
                    help="write each failed case as a scenario file that reproduces it")  # fmt: skip
     s.add_argument("--law", choices=["guarded", "paper", "cbf"], default="guarded")

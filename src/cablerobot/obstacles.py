@@ -215,6 +215,15 @@ class AvoidanceSettings:
         of its goal with the way there blocked (a cable pinned on an obstacle, say), steer to
         a via pose whose ways from here and on to the goal the regulator's predicted motion
         keeps clear (:mod:`cablerobot.core.escape`).
+    slide_hand : bool
+        Barrier filter only (``law = "cbf"``): the end-effector's slide round an obstacle
+        keeps the side it took (its tangent negated where it would turn by more than a right
+        angle in one control step) while its temporary set point acts
+        (:func:`cablerobot.core.avoidance_guarded.keep_hand`). Off by default; for a large
+        platform (README, "Any cable robot"), where a goal straight behind an obstacle held
+        the platform in a limit cycle on the tangent's knife-edge. Under the guarded law,
+        whose guard does not keep the cables clear on the detour, it made a CoGiRo case strike
+        a cable, so it is refused there.
     """
 
     safety_radius: float
@@ -243,6 +252,7 @@ class AvoidanceSettings:
     refuge_margin: float = 0.03
     refuge_step: float = 0.15
     escape: bool = True
+    slide_hand: bool = False
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -282,6 +292,12 @@ class AvoidanceSettings:
         if not isinstance(self.escape, bool | np.bool_):
             raise ConfigError(f"escape: must be true or false, got {self.escape!r}")
         set_("escape", bool(self.escape))
+        if not isinstance(self.slide_hand, bool | np.bool_):
+            raise ConfigError(f"slide_hand: must be true or false, got {self.slide_hand!r}")
+        set_("slide_hand", bool(self.slide_hand))
+        if self.slide_hand and self.law != "cbf":
+            raise ConfigError(f"slide_hand: the barrier filter's (law = \"cbf\") only, not "
+                              f"law = {self.law!r}")  # fmt: skip
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if self.alpha_distance not in ALPHA_DISTANCES:
@@ -355,6 +371,7 @@ class AvoidanceSettings:
             refuge_margin=self.refuge_margin,
             refuge_step=self.refuge_step,
             escape_on=bool(self.escape),
+            slide_hand=bool(self.slide_hand),
         )
 
 
@@ -389,4 +406,5 @@ def no_avoidance(ee_radius):
         refuge_margin=0.0,
         refuge_step=0.15,
         escape_on=False,
+        slide_hand=False,
     )

@@ -190,7 +190,7 @@ def _avoidance(top):
         "tension_floor", "alpha_cap", "barrier_rate", "barrier_margin",
         "barrier_accel_error", "command_smoothing", "observer_time", "observer_band",
         "speed_limit", "ceiling_gap", "refuge_horizon", "refuge_margin", "refuge_step",
-        "escape",
+        "escape", "slide_hand",
     )  # fmt: skip
     enabled = t.boolean("enabled", True)
     try:
@@ -221,6 +221,7 @@ def _avoidance(top):
             refuge_margin=t.get("refuge_margin", 0.03),
             refuge_step=t.get("refuge_step", 0.15),
             escape=t.boolean("escape", True),
+            slide_hand=t.boolean("slide_hand", False),
         )
     except ConfigError as exc:
         raise t.wrap(exc) from exc

@@ -94,6 +94,8 @@ def scenario_toml(sc, robot: str, description: str = "") -> str:
             lines.append(f"alpha_cable = {_num(a.alpha_cable)}")
         if a.alpha_distance != "centre":  # the default, Eq. (9): files before it read the same
             lines.append(f"alpha_distance = {_text(a.alpha_distance)}")
+        if a.slide_hand:  # off by default: files before it read the same
+            lines.append("slide_hand = true")
         if a.margin is not None:
             lines.append(f"margin = {_num(a.margin)}")
         if a.alpha_cap is not None:

@@ -72,6 +72,7 @@ class AvoidSettings(NamedTuple):
     refuge_margin: float  #: barrier filter: sweep clearance a refuge (and the goal) keeps [m]
     refuge_step: float  #: barrier filter: spacing of the refuge lattice [m]
     escape_on: bool  #: barrier filter with refuges: escape a stall by a via pose
+    slide_hand: bool  #: barrier filter: a slide keeps its side (``keep_hand``)
 
 
 class AvoidWork(NamedTuple):
@@ -93,6 +94,7 @@ class AvoidWork(NamedTuple):
     last_rate: np.ndarray  #: (6,) Ẋ at the last control step
     last_cmd: np.ndarray  #: (6,) the command sent at the last control step
     observed: np.ndarray  #: (1,) control steps observed in this run (0: start afresh)
+    hand: np.ndarray  #: (m, 3) with ``slide_hand``: the last slide tangent round obstacle j (0)
 
 
 @njit(cache=True)
@@ -106,7 +108,8 @@ def avoidance_workspace(m, n):
     return AvoidWork(np.zeros(6), np.zeros(6), np.zeros(m), np.zeros((m, n)),
                      np.full((m, 3), np.nan), threat_buffers(k), metric, np.zeros((kb, 6)),
                      np.zeros(kb), np.full(kb, PENALTY_WEIGHT), np.zeros(n), np.zeros(n),
-                     np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1))  # fmt: skip
+                     np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1),
+                     np.zeros((m, 3)))  # fmt: skip
 
 
 @njit(cache=True)

@@ -174,6 +174,26 @@ def keep_outside(center, point, radius):
 
 
 @njit(cache=True, inline="always")
+def keep_hand(n3, hand, j):
+    """The slide tangent ``n3`` round obstacle ``j`` on the side of the last one used
+    (``hand[j]``, rewritten; zero where there was none): negated where it turns by more than
+    a right angle from it in one control step (the barrier filter's ``slide_hand``, off by
+    default).
+
+    Why: where the goal lies straight behind the obstacle, the tangent's construction
+    (:func:`slide`) sits on a knife-edge, and a sub-millimetre move flips it. The set point
+    flips with it, and each flip drives the end-effector back across the edge. A large
+    platform held there (CoGiRo, 1.9 m above its goal, an obstacle resting under it) stayed
+    in a 44 Hz limit cycle instead of going round either side.
+    """
+    h = (hand[j, 0], hand[j, 1], hand[j, 2])
+    if dot(n3, h) < 0.0:
+        n3 = (-n3[0], -n3[1], -n3[2])
+    hand[j, 0], hand[j, 1], hand[j, 2] = n3
+    return n3
+
+
+@njit(cache=True, inline="always")
 def _set_threat(thr, q, e_hat, lam, k_e, dist, rho, d_floor, r_vec, w_vec, weight):
     """Fill row ``q`` of a :class:`Threats`."""
     for k in range(3):
@@ -258,11 +278,16 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
             w_sp = max(ahead, closing)
             if w_sp > 0.0:
                 n3 = slide(V2, to_anchors, to_goal, V1, V1f)
+                if avoid.slide_hand and not guard:  # the barrier filter's
+                    n3 = keep_hand(n3, work.hand, j)
                 # α(d) capped at RR: the temporary set point stays within sensing range
                 sp = keep_outside(c, axpy(setpoint_offset(d_oe, avoid, RR), n3, p), rho)
                 add_regulator_input(X, Xd, sp, X_goal, K_o, w_sp * k_o, u)
                 work.ee_active[j] = 1.0
                 work.setpoints[j, 0], work.setpoints[j, 1], work.setpoints[j, 2] = sp
+        if avoid.slide_hand and not guard and work.ee_active[j] == 0.0:
+            for k in range(3):
+                work.hand[j, k] = 0.0  # no slide round j now: its next one chooses afresh
         if not avoid.cables_on:
             continue
         ee_clear = d_oe - r_ee

@@ -243,6 +243,9 @@ def closed_loop_steps(X0, X, Xd, plant, model_hat, dist, X_goal, K, obstacles, a
     refuge_on = avoid_any and avoid.law == LAW_CBF and avoid.refuge_horizon > 0.0
     rows = logs.X.shape[0]
     work.observed[0] = 0.0  # the acceleration-error estimate starts afresh with each run
+    for j in range(n_obs):
+        for c in range(3):
+            work.hand[j, c] = 0.0  # and no slide has a side yet
     reset_extremes(ext)
     k = 0
     while True:
