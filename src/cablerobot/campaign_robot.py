@@ -124,9 +124,8 @@ def base_scenario(settings, law="cbf"):
                              name="campaign-robot")  # fmt: skip
 
 
-def obstacles_of(case):
-    """The case's :class:`Obstacle` objects."""
-    return ch.obstacles_of(case)
+#: the case's :class:`Obstacle` objects (stored as the hard campaign's)
+obstacles_of = ch.obstacles_of
 
 
 def _packed(ob, role):

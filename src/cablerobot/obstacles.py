@@ -295,11 +295,11 @@ class AvoidanceSettings:
         if not isinstance(self.slide_hand, bool | np.bool_):
             raise ConfigError(f"slide_hand: must be true or false, got {self.slide_hand!r}")
         set_("slide_hand", bool(self.slide_hand))
+        if self.law not in LAWS:
+            raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if self.slide_hand and self.law != "cbf":
             raise ConfigError(f"slide_hand: the barrier filter's (law = \"cbf\") only, not "
                               f"law = {self.law!r}")  # fmt: skip
-        if self.law not in LAWS:
-            raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if self.alpha_distance not in ALPHA_DISTANCES:
             raise ConfigError(f"alpha_distance: must be one of {list(ALPHA_DISTANCES)}, "
                               f"got {self.alpha_distance!r}")  # fmt: skip

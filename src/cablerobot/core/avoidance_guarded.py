@@ -251,6 +251,7 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
     centers, velocities = geometry.centers, geometry.velocities
     tips, tpar, dists = geometry.tips, geometry.tpar, geometry.dist
     wall = a_max / max(margin, d_floor)
+    hand = avoid.slide_hand and not guard  # the barrier filter's setting (never the guard's)
     g = vec(X_goal)
     p = vec(X)
     v = vec(Xd)
@@ -278,14 +279,14 @@ def guarded_input_into(X, Xd, X_goal, V1, V1f, to_anchors, d_ie, anchors, obstac
             w_sp = max(ahead, closing)
             if w_sp > 0.0:
                 n3 = slide(V2, to_anchors, to_goal, V1, V1f)
-                if avoid.slide_hand and not guard:  # the barrier filter's
+                if hand:
                     n3 = keep_hand(n3, work.hand, j)
                 # α(d) capped at RR: the temporary set point stays within sensing range
                 sp = keep_outside(c, axpy(setpoint_offset(d_oe, avoid, RR), n3, p), rho)
                 add_regulator_input(X, Xd, sp, X_goal, K_o, w_sp * k_o, u)
                 work.ee_active[j] = 1.0
                 work.setpoints[j, 0], work.setpoints[j, 1], work.setpoints[j, 2] = sp
-        if avoid.slide_hand and not guard and work.ee_active[j] == 0.0:
+        if hand and work.ee_active[j] == 0.0:
             for k in range(3):
                 work.hand[j, k] = 0.0  # no slide round j now: its next one chooses afresh
         if not avoid.cables_on:
