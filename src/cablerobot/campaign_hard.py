@@ -260,10 +260,10 @@ def anchor_clearance(obstacles, anchors, duration):
     return float(least)
 
 
-def _row(case, o, free):
-    """A hard case's row from its outcome and its obstacle-free twin's."""
+def _head(case):
+    """A hard case's own fields, the first of its row."""
     base = _case_base("guarded")  # the robot and the run's length, whatever the law
-    row = {
+    return {
         "index": case.index,
         "moving": any(
             role != "cable" and (len(t) > 1 or any(v)) for _, t, _, v, role in case.obstacles
@@ -271,10 +271,25 @@ def _row(case, o, free):
         "obstacles": len(case.obstacles),
         "anchor_clearance": anchor_clearance(obstacles_of(case), base.robot.anchors, base.duration),
     }
-    row.update((k, o[k]) for k in OUTCOME_FIELDS)
-    row["free_final_error"] = free["final_error"]
-    row["success"] = succeeds(o["ok"], row["collided"], row["final_error"], free["final_error"])
-    return row
+
+
+def judged_rows(heads, scenarios):
+    """Each of ``scenarios`` and its obstacle-free twin run in compiled batches, and judged by
+    :func:`succeeds`: row ``i`` is ``heads[i]`` (the case's own fields), then the run's
+    outcome fields, its twin's final error (``free_final_error``) and ``success``."""
+    scenarios = list(scenarios)
+    outcomes = simulate_batch(scenarios + [sc.with_changes(obstacles=()) for sc in scenarios])
+    k = len(scenarios)
+    rows = []
+    for i, head in enumerate(heads):
+        o, free = outcomes[i], outcomes[k + i]
+        row = dict(head)
+        row.update((f, o[f]) for f in OUTCOME_FIELDS)
+        row["free_final_error"] = free["final_error"]
+        row["success"] = succeeds(o["ok"], row["collided"], row["final_error"],
+                                  free["final_error"])  # fmt: skip
+        rows.append(row)
+    return rows
 
 
 def succeeds(completed, collided, final_error, free_final_error):
@@ -287,10 +302,7 @@ def run_cases(args):
     """Run a chunk ``(cases, law)`` and the cases' obstacle-free twins in compiled batches;
     returns plain dicts, in order."""
     cases, law = args
-    scs = [case_scenario(c, law) for c in cases]
-    outcomes = simulate_batch(scs + [sc.with_changes(obstacles=()) for sc in scs])
-    k = len(cases)
-    return [_row(c, outcomes[i], outcomes[k + i]) for i, c in enumerate(cases)]
+    return judged_rows([_head(c) for c in cases], [case_scenario(c, law) for c in cases])
 
 
 def run_case(args):

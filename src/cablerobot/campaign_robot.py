@@ -33,7 +33,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import campaign_hard as ch
-from .batch import simulate_batch
 from .campaign import ends_clear, run_chunked
 from .errors import CableRobotError, ConfigError
 from .obstacles import ALPHA_DISTANCES, Obstacle
@@ -199,16 +198,11 @@ def case_scenario(case, settings, law="cbf", base=None):
                              name=f"campaign-robot-case{case.index}")  # fmt: skip
 
 
-def _row(case, o, free, settings):
-    """A case's row from its outcome and its obstacle-free twin's."""
-    moving = case.obstacles[0][4] == "crossing"
-    row = {"index": case.index, "moving": moving, "obstacles": 1,
-           "anchor_clearance": ch.anchor_clearance(obstacles_of(case), settings.robot.anchors,
-                                                   settings.duration)}  # fmt: skip
-    row.update((k, o[k]) for k in ch.OUTCOME_FIELDS)
-    row["free_final_error"] = free["final_error"]
-    row["success"] = ch.succeeds(o["ok"], row["collided"], row["final_error"], free["final_error"])
-    return row
+def _head(case, settings):
+    """A case's own fields, the first of its row."""
+    return {"index": case.index, "moving": case.obstacles[0][4] == "crossing", "obstacles": 1,
+            "anchor_clearance": ch.anchor_clearance(obstacles_of(case), settings.robot.anchors,
+                                                    settings.duration)}  # fmt: skip
 
 
 def run_cases(args):
@@ -216,10 +210,8 @@ def run_cases(args):
     batches; returns plain dicts, in order."""
     cases, law, settings = args
     base = base_scenario(settings, law)
-    scs = [case_scenario(c, settings, law, base) for c in cases]
-    outcomes = simulate_batch(scs + [sc.with_changes(obstacles=()) for sc in scs])
-    k = len(cases)
-    return [_row(c, outcomes[i], outcomes[k + i], settings) for i, c in enumerate(cases)]
+    return ch.judged_rows([_head(c, settings) for c in cases],
+                          [case_scenario(c, settings, law, base) for c in cases])  # fmt: skip
 
 
 def run_campaign(cases, settings, law="cbf", n_workers=None, engine=None):
