@@ -132,13 +132,14 @@ def test_the_cli_runs_a_robot_file_and_its_failures_reproduce(robocrane, tmp_pat
 
 def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     a, b = tmp_path / "a.json", tmp_path / "b.json"
-    common = ["campaign", "--kind", "robot", "--robot", "robocrane", "--law", "cbf", "--runs",
-              "2", "--workers", "1"]  # fmt: skip
+    # no --law: the robot campaign runs the barrier filter unless told otherwise
+    common = ["campaign", "--kind", "robot", "--robot", "robocrane", "--runs", "2", "--workers",
+              "1"]  # fmt: skip
     assert main([*common, "--out", str(a)]) == 0
     assert main([*common, "--alpha", "0.3", "--alpha-distance", "sphere", "--out", str(b)]) == 0
     sa, sb = json.loads(a.read_text()), json.loads(b.read_text())
-    assert (sa["robot"], sa["seed"], sa["crossing"], sa["slide_hand"]) == ("robocrane", 1, 0.0,
-                                                                           False)  # fmt: skip
+    assert (sa["robot"], sa["seed"], sa["crossing"], sa["slide_hand"], sa["law"]) == (
+        "robocrane", 1, 0.0, False, "cbf")  # fmt: skip
     assert sa["cases"] == sb["cases"]  # the same draws; another law's settings
     assert [r["final_error"] for r in sa["per_case"]] != [r["final_error"] for r in sb["per_case"]]
 

@@ -377,6 +377,9 @@ def _anchor_note(summary):
 _ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance", "slide_hand")
 #: each campaign kind's default seed
 _CAMPAIGN_SEEDS = {"standard": 20261213, "hard": 20261214, "robot": 1}
+#: the law each campaign kind runs unless ``--law`` names another: the one its results were
+#: measured with (the guarded law on the standard campaign, the barrier filter on the others)
+_CAMPAIGN_LAWS = {"standard": "guarded", "hard": "cbf", "robot": "cbf"}
 
 
 class _Study(NamedTuple):
@@ -389,14 +392,13 @@ class _Study(NamedTuple):
     robot: str  #: the robot as a scenario file names it (bundled name or absolute path)
 
 
-def _campaign_study(args):
-    """The :class:`_Study` of ``args.kind`` (and, for ``robot``, its options)."""
+def _campaign_study(args, law):
+    """The :class:`_Study` of ``args.kind`` (and, for ``robot``, its options) under ``law``."""
     from . import campaign, campaign_hard, campaign_robot
     from .presets import names
     from .robot_file import load_robot
 
     given = [o for o in _ROBOT_CAMPAIGN_OPTIONS if getattr(args, o) is not None]
-    law = args.law
     if args.kind != "robot":
         if given:
             flag = "--" + given[0].replace("_", "-")
@@ -430,7 +432,8 @@ def _cmd_campaign(args):
     _out_file(args.out)
     if args.runs < 1:
         raise ConfigError(f"--runs: needs at least one case, got {args.runs}")
-    study = _campaign_study(args)
+    law = args.law or _CAMPAIGN_LAWS[args.kind]
+    study = _campaign_study(args, law)
     seed = args.seed if args.seed is not None else _CAMPAIGN_SEEDS[args.kind]
     failures_dir = _out_dir(args.save_failures, ".") if args.save_failures else None
     cases = study.draw(args.runs, seed=seed)
@@ -459,7 +462,7 @@ def _cmd_campaign(args):
                 sc,
                 study.robot,
                 description=(
-                    f"{args.kind} campaign, seed {seed}, case {f['index']}, law {args.law}: "
+                    f"{args.kind} campaign, seed {seed}, case {f['index']}, law {law}: "
                     f"{why}; collided {row['collided']}, final error {row['final_error']!r} m"
                 ),
             )
@@ -469,7 +472,7 @@ def _cmd_campaign(args):
     if args.out:
         from dataclasses import asdict
 
-        s.update(kind=args.kind, seed=seed, law=args.law, cases=[asdict(c) for c in cases],
+        s.update(kind=args.kind, seed=seed, law=law, cases=[asdict(c) for c in cases],
                  per_case=rows)  # fmt: skip
         if args.kind == "robot":
             s.update(robot=study.robot, crossing=args.crossing or 0.0,

@@ -170,7 +170,9 @@ def build_parser(commands):
     s.add_argument("--slide-hand", action="store_true", default=None, help=hand_help)
     s.add_argument("--save-failures", metavar="DIR",
                    help="write each failed case as a scenario file that reproduces it")  # fmt: skip
-    s.add_argument("--law", choices=["guarded", "paper", "cbf"], default="guarded")
+    s.add_argument("--law", choices=["guarded", "paper", "cbf"],
+                   help="the avoidance law (default: guarded for the standard campaign, cbf "
+                   "for the hard and robot campaigns)")  # fmt: skip
     _add_engine_options(s)
     s.add_argument("--out", help="write the summary, the seed, the law, every case and every "
                    "case's outcome as JSON to this file")  # fmt: skip
