@@ -102,6 +102,27 @@ def test_caspr_pose_maps_euler_xyz_to_our_zyx():
                                    q[:3] + R @ b_joint, atol=1e-12)  # fmt: skip
 
 
+def test_an_older_caspr_file_with_joint_type_and_no_q_initial_reads(tmp_path):
+    # CASPR's earlier files name the joint in a <joint_type> element and give no initial pose
+    text = (DATA / "CoGiRo" / "CoGiRo_bodies.xml").read_text()
+    old = '<joint type="SPATIAL_EULER_XYZ" q_initial="0 0 2.0 0 0 0"/>'
+    assert old in text
+    (tmp_path / "Old_bodies.xml").write_text(
+        text.replace(old, "<joint_type>SPATIAL_EULER_XYZ</joint_type>")
+    )
+    (tmp_path / "Old_cables.xml").write_text((DATA / "CoGiRo" / "CoGiRo_cables.xml").read_text())
+    old_robot, new_robot = cr.load_robot(tmp_path), cr.load_robot(DATA / "CoGiRo")
+    np.testing.assert_array_equal(old_robot.attachments, new_robot.attachments)
+    # q = 0: the centre of mass sits at com_location, the platform level
+    np.testing.assert_allclose(old_robot.home_pose, [-0.034, -0.013, 0.264, 0, 0, 0], atol=1e-15)
+    (tmp_path / "Old_bodies.xml").write_text(
+        text.replace(old, "<joint_type>SPATIAL_EULER_ZYX</joint_type>")
+    )
+    with pytest.raises(cr.ConfigError, match=r"Old_bodies.xml: joint type must be "
+                       r"SPATIAL_EULER_XYZ, got 'SPATIAL_EULER_ZYX'"):  # fmt: skip
+        cr.load_robot(tmp_path)
+
+
 def test_caspr_file_with_a_missing_cable_end_is_an_error(tmp_path):
     text = (DATA / "CoGiRo" / "CoGiRo_cables.xml").read_text()
     cut = text.replace("<link>1</link>", "<link>0</link>", 1)

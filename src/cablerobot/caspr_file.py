@@ -1,11 +1,12 @@
 """Robots from CASPR model files (the bodies and cables XML of the CASPR platform).
 
 CASPR describes a single-link cable robot in two files: ``<name>_bodies.xml`` (one
-``link_rigid`` with a ``SPATIAL_EULER_XYZ`` joint, mass, centre of mass ``com_location``, and
-the inertia about the centre of mass) and ``<name>_cables.xml`` (for each ``cable_ideal`` its
-``force_min`` / ``force_max`` and two attachments: on link 0, the base, in world coordinates,
-and on link 1, the platform, in the joint frame when ``attachment_reference="joint"`` or in the
-centre-of-mass frame when ``"com"``).
+``link_rigid`` with a ``SPATIAL_EULER_XYZ`` joint, given as ``<joint type=…>`` with its
+``q_initial``, or in older files as ``<joint_type>`` with none, mass, centre of mass
+``com_location``, and the inertia about the centre of mass) and ``<name>_cables.xml`` (for
+each ``cable_ideal`` its ``force_min`` / ``force_max`` and two attachments: on link 0, the base,
+in world coordinates, and on link 1, the platform, in the joint frame when
+``attachment_reference="joint"`` or in the centre-of-mass frame when ``"com"``).
 
 Mapping to cablerobot's conventions:
 
@@ -85,8 +86,12 @@ def _link(root, where):
         raise ConfigError(f"{where}: cablerobot reads single-body robots; found {len(links)} links")
     link = links[0]
     joint = link.find("joint")
-    if joint is None or joint.get("type") != "SPATIAL_EULER_XYZ":
-        got = None if joint is None else joint.get("type")
+    legacy = link.find("joint_type")  # older CASPR files: <joint_type>, no q_initial
+    if joint is not None:
+        got = joint.get("type")
+    else:
+        got = None if legacy is None or legacy.text is None else legacy.text.strip()
+    if got != "SPATIAL_EULER_XYZ":
         raise ConfigError(f"{where}: joint type must be SPATIAL_EULER_XYZ, got {got!r}")
     phys = link.find("physical")
     if phys is None:
@@ -102,7 +107,7 @@ def _link(root, where):
          for k in ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")}  # fmt: skip
     inertia = np.array([[c["Ixx"], c["Ixy"], c["Ixz"]], [c["Ixy"], c["Iyy"], c["Iyz"]],
                         [c["Ixz"], c["Iyz"], c["Izz"]]])  # fmt: skip
-    q0 = joint.get("q_initial")
+    q0 = None if joint is None else joint.get("q_initial")
     q_initial = np.zeros(6) if q0 is None else np.array([float(x) for x in q0.split()])
     if q_initial.shape != (6,):
         raise ConfigError(f"{where}: joint q_initial must have 6 numbers, got {q0!r}")
