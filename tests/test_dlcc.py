@@ -1,3 +1,5 @@
+import dataclasses
+import json
 import math
 
 import numpy as np
@@ -69,6 +71,21 @@ def test_constraints_are_each_detected():
     r = cr.simulate(cr.load_scenario("sec32-ee-o1"), avoidance=False, warn=False)
     names = [v.constraint for v in check_constraints(cr.load_scenario("sec32-ee-o1"), r)[0]]
     assert "clearance" in names
+
+
+def test_a_torque_beyond_the_no_load_speed_is_named_and_its_summary_is_strict_json():
+    # drums that may not turn faster than 0.02 rad/s: the move drives them past it at once,
+    # where the envelope gives no torque in the wanted direction (no finite share)
+    sc = cr.load_scenario("sec41-optimized")
+    sc = sc.with_changes(robot=dataclasses.replace(sc.robot, no_load_speed=np.full(6, 0.02)))
+    r = cr.simulate(sc, warn=False)
+    violations, margins = check_constraints(sc, r)
+    torque = violations[0]
+    assert torque.constraint == "torque" and torque.value is None
+    assert "beyond the no-load speed" in torque.detail
+    assert margins["torque"] is None and margins["accuracy"] > 0
+    text = json.dumps(r.summary, allow_nan=False)  # summary.json is strict JSON
+    assert '"constraint": "torque"' in text
 
 
 def test_gain_search_on_a_small_grid():

@@ -40,12 +40,17 @@ R_E = 0.01
 
 @dataclass(frozen=True)
 class Violation:
-    """One violated constraint: its name, the motor or cable (1-based), time [s] and size."""
+    """One violated constraint: its name, the motor or cable (1-based), time [s] and size.
+
+    ``value`` is None where the size has no finite measure: a torque asked of a motor beyond
+    its no-load speed, where the envelope's bound in that direction is zero (``detail`` says
+    so). Summaries are written as strict JSON, which has no infinity.
+    """
 
     constraint: str
     index: int | None
     time: float | None
-    value: float
+    value: float | None
     detail: str
 
     def describe(self):
@@ -64,7 +69,8 @@ def check_constraints(scenario, result, accuracy=R_E, torque="eq2"):
         In the order: run status, torque, tension (slack), tension limits, wrench
         feasibility, clearance, accuracy (empty if all hold).
     margins : dict
-        ``torque`` (1 − peak share of the envelope), ``tension`` (min tension [N]),
+        ``torque`` (1 − peak share of the envelope; None where a torque lies beyond its
+        motor's no-load speed), ``tension`` (min tension [N]),
         ``accuracy`` (R_e − final position error [m]), ``clearance`` (min clearance [m] or
         None): positive means the constraint holds with that much to spare.
     """
@@ -87,7 +93,7 @@ def check_constraints(scenario, result, accuracy=R_E, torque="eq2"):
                 "torque",
                 i + 1,
                 float(result.t[k]),
-                value,
+                value if np.isfinite(value) else None,
                 f"τ = {torques[k, i]:+.3f} N·m is {what} of the motor "
                 f"envelope at β̇ = {result.omega[k, i]:+.2f} rad/s",
             )
@@ -160,7 +166,8 @@ def check_constraints(scenario, result, accuracy=R_E, torque="eq2"):
         )
     finite = share[np.isfinite(share)]
     margins = {
-        "torque": float(1.0 - (finite.max() if finite.size == share.size else np.inf)),
+        # None: some torque lies beyond its motor's no-load speed (no finite share)
+        "torque": float(1.0 - finite.max(initial=0.0)) if finite.size == share.size else None,
         "tension": float(result.tensions.min()),
         "accuracy": float(accuracy - err),
         "clearance": clearance,
