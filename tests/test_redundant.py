@@ -161,6 +161,61 @@ def test_bad_tension_limits_name_the_field(tmp_path, extra, message):
         cr.load_robot(_robot_file(tmp_path, extra))
 
 
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ("t_ref = 800.0", r"t_ref: 800 N lies outside cable 1's limits \[0, 720\] N"),
+        ("t_ref = [1, 2]", r"t_ref: expected one number or 8"),
+        ("t_ref = inf", r"t_ref: must be finite and non-negative"),
+    ],
+)
+def test_a_bad_reference_tension_names_the_field(tmp_path, extra, message):
+    with pytest.raises(cr.ConfigError, match=message):
+        cr.load_robot(_robot_file(tmp_path, "t_min = 0.0\nt_max = 720.0\n" + extra))
+
+
+def test_the_reference_tension_is_the_one_the_distribution_stays_nearest_to(tmp_path):
+    robot = cr.load_robot(_robot_file(tmp_path, "t_min = 0.0\nt_max = 720.0\nt_ref = 150.0"))
+    assert robot.with_changes(t_ref=None).reference_tension().tolist() == [360.0] * 8
+    np.testing.assert_array_equal(robot.reference_tension(), np.full(8, 150.0))
+    # oracle: with no limit active the QP's answer is the reference's least-norm correction,
+    # T = T_ref + A⁺(b − A T_ref), A = S_Jᵀ, b = −w (w the static wrench)
+    X = robot.home_pose + np.array([0.1, -0.05, 0.1, 0.02, -0.01, 0.03])
+    A, b = robot.jacobian(X).T, -robot.gravity_force(0.0)
+    ref = robot.reference_tension()
+    expected = ref + np.linalg.pinv(A) @ (b - A @ ref)
+    assert expected.min() > 0.0  # (the oracle's premise: no cable at a limit)
+    np.testing.assert_allclose(robot.static_tensions(X), expected, rtol=1e-9, atol=1e-9)
+    assert np.linalg.norm(robot.static_tensions(X)) < np.linalg.norm(
+        robot.with_changes(t_ref=None).static_tensions(X)
+    )
+    # a lower reference puts some cables at t_min: the correction alone would ask them to push
+    low = robot.with_changes(t_ref=40.0)
+    c = np.full(8, 40.0)
+    assert (c + np.linalg.pinv(A) @ (b - A @ c)).min() < 0.0
+    T = low.static_tensions(X)
+    assert T.min() == pytest.approx(0.0, abs=1e-9)
+    np.testing.assert_allclose(A @ T, b, atol=1e-8)
+
+
+def test_a_light_platform_rated_for_kilonewtons_holds_with_a_reference_near_its_weight():
+    # CASPR's SEGESTA (0.125 kg, cables rated 0–5000 N): at the default reference (2.5 kN per
+    # cable) this robot-campaign case diverges; with t_ref = 5 N it completes
+    from cablerobot import campaign_robot as crb
+
+    robot = cr.load_robot(DATA / "SEGESTA")
+    assert robot.n_cables == 10 and robot.reference_tension().tolist() == [2500.0] * 10
+    outcome = {}
+    for ref in (None, 5.0):
+        settings = crb.RobotCampaign(robot.with_changes(t_ref=ref))
+        case = crb.draw_cases(5, settings, seed=1)[4]
+        r = cr.simulate(crb.case_scenario(case, settings, "cbf"), warn=False)
+        outcome[ref] = r.summary
+    assert outcome[None]["status"] == "diverged"
+    assert outcome[5.0]["status"] == "ok" and not outcome[5.0]["obstacles"]["collided"]
+    assert outcome[5.0]["final_position_error_norm"] < 0.01
+
+
 def test_limits_that_make_the_goal_statically_infeasible(tmp_path):
     robot = cr.load_robot(_robot_file(tmp_path, "t_min = 0.0\nt_max = 50.0"))
     with pytest.raises(cr.PoseError, match=r"start: statically infeasible: .*wrench infeasible"):

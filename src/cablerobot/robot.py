@@ -78,6 +78,14 @@ class Robot:
     t_min, t_max : float or ndarray, shape (n,)
         Tension limits [N], ``0 ≤ t_min ≤ t_max`` (default 0 and ∞): what a tension
         distribution may command, and what the verdict checks the plant against.
+    t_ref : float or ndarray, shape (n,), optional
+        Reference tension of the tension distribution (robots of more than six cables) [N],
+        within the limits: the ``"qp"`` method commands the tensions nearest to it, the closed
+        form corrects it. Default (None): :meth:`reference_tension`'s middle of the limits,
+        the field's usual choice; a light platform with wide limits (a 0.1 kg platform on
+        cables rated to 5 kN) then carries kilonewtons of internal tension, which the
+        closed loop's held commands cannot keep balanced, so give such a robot a reference
+        near the tensions its weight needs.
     com_offset : ndarray, shape (3,)
         Where the centre of mass lies in the frame the robot's file gave its attachments in
         [m] (information only: :attr:`attachments` and every pose ``X`` refer to the centre of
@@ -100,6 +108,7 @@ class Robot:
     home_pose: np.ndarray
     t_min: np.ndarray | float = 0.0
     t_max: np.ndarray | float = np.inf
+    t_ref: np.ndarray | float | None = None
     com_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     name: str = "robot"
     description: str = field(default="", repr=False)
@@ -152,6 +161,7 @@ class Robot:
             "com_offset": as_array(self.com_offset, "com_offset", (3,)),
         }
         values.update(_tension_limits(self.t_min, self.t_max, n))
+        values["t_ref"] = _reference(self.t_ref, values["t_min"], values["t_max"], n)
         self._set_frozen(values)
         for i in range(n):
             for j in range(i + 1, n):
@@ -441,8 +451,10 @@ class Robot:
         return T
 
     def reference_tension(self) -> np.ndarray:
-        """Reference of the tension distribution, (n,) [N]: the middle of the limits, or
-        ``t_min`` where ``t_max`` is infinite."""
+        """Reference of the tension distribution, (n,) [N]: :attr:`t_ref` where given, else
+        the middle of the limits, or ``t_min`` where ``t_max`` is infinite."""
+        if self.t_ref is not None:
+            return self.t_ref
         return np.where(np.isfinite(self.t_max), 0.5 * (self.t_min + self.t_max), self.t_min)
 
     def static_tensions(self, X: ArrayLike, payload: float = 0.0) -> np.ndarray:
@@ -498,6 +510,21 @@ def _tension_limits(t_min, t_max, n):
     lo.setflags(write=False)
     hi.setflags(write=False)
     return {"t_min": lo, "t_max": hi}
+
+
+def _reference(t_ref, lo, hi, n):
+    """Checked ``t_ref`` as an (n,) read-only array within ``[lo, hi]``, or None."""
+    if t_ref is None:
+        return None
+    ref = np.broadcast_to(np.asarray(t_ref, float), (n,)) if np.ndim(t_ref) == 0 else t_ref
+    ref = as_array(ref, "t_ref", (n,), nonnegative=True).copy()
+    bad = np.flatnonzero((ref < lo) | (ref > hi))
+    if bad.size:
+        i = int(bad[0])
+        raise ConfigError(f"t_ref: {ref[i]:g} N lies outside cable {i + 1}'s limits "
+                          f"[{lo[i]:g}, {hi[i]:g}] N")  # fmt: skip
+    ref.setflags(write=False)
+    return ref
 
 
 def controllability(robot: Robot, X: ArrayLike) -> dict:

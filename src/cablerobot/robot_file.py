@@ -15,6 +15,7 @@ Layout (SI units; see ``data/robots/icasbot.toml`` for a full example)::
     attachments = [[x, y, z], …]          # platform frame [m], one per cable
     t_min = 0.0                           # lowest tension [N], one or n numbers, optional
     t_max = inf                           # highest tension [N], one or n numbers, optional
+    t_ref = 20.0                          # tension distribution's reference [N], optional
     [drums]                               # each one number for all cables, or n numbers
     radius = 0.015                        # [m]
     inertia = 0.0008                      # [kg m²]
@@ -84,6 +85,7 @@ def robot_from_dict(data, where="robot"):
         "com_offset": com,
         "t_min": _limit(cables, "t_min", 0.0, n),
         "t_max": _limit(cables, "t_max", np.inf, n),
+        "t_ref": _limit(cables, "t_ref", None, n),
         "drum_radius": per_item(drums.get("radius"), drums.name("radius"), n, positive=True),
         "drum_inertia": per_item(drums.get("inertia"), drums.name("inertia"), n, nonnegative=True),
         "viscous_friction": per_item(
@@ -105,8 +107,11 @@ def robot_from_dict(data, where="robot"):
 
 
 def _limit(table, key, default, n):
-    """A tension limit: one number or ``n`` (``inf`` allowed for ``t_max``) [N]."""
+    """A tension limit or reference: one number or ``n`` (``inf`` allowed for ``t_max``) [N];
+    ``default`` where the key is absent (None: the robot's own default)."""
     value = table.get(key, default)
+    if value is None:
+        return None
     arr = np.array(value, dtype=object)
     if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] != n):
         raise ConfigError(f"{table.name(key)}: expected one number or {n}, got {value!r}")
@@ -114,6 +119,6 @@ def _limit(table, key, default, n):
     for x in items:
         if isinstance(x, bool) or not isinstance(x, int | float) or np.isnan(x):
             raise ConfigError(f"{table.name(key)}: expected numbers [N], got {value!r}")
-        if x < 0 or (key == "t_min" and not np.isfinite(x)):
+        if x < 0 or (key != "t_max" and not np.isfinite(x)):
             raise ConfigError(f"{table.name(key)}: must be finite and non-negative, got {x!r}")
     return np.full(n, float(items[0])) if arr.ndim == 0 else np.array(items, dtype=float)

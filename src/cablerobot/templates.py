@@ -28,6 +28,8 @@ attachments = [                        # platform points, platform frame [m]
 ]
 t_min = 0.0                            # lowest tension [N], one number or one per cable
 t_max = 720.0                          # highest tension [N] (inf: no limit)
+# t_ref = 50.0                         # the tension distribution's reference [N] (default:
+                                       # the middle of the limits), more than six cables
 
 [drums]                                # one number for all cables, or one per cable
 radius = 0.025                         # [m]
