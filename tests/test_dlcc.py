@@ -12,6 +12,7 @@ from cablerobot.dlcc import (
     evaluate,
     optimize_gains,
     static_goal_bound,
+    static_goal_limit,
 )
 
 
@@ -33,6 +34,40 @@ def test_dlcc_matches_the_static_torque_bound_on_a_quasi_static_motion():
     assert evaluate(sc, res.dlcc).feasible
     assert res.binding.constraint == "torque"
     assert res.binding.time > 5.0  # at the goal, not during the motion
+
+
+def _holds(sc, payload):
+    """Whether the robot at rest at the goal holds ``payload`` within its tension limits and
+    stall torques (the oracle of the static bounds)."""
+    robot = sc.robot
+    try:
+        T = robot.inverse_dynamics(sc.goal, np.zeros(6), np.zeros(6), payload,
+                                   sc.distribution_method())  # fmt: skip
+    except cr.PoseError:
+        return False
+    inside = np.all(T <= robot.t_max) and np.all(T >= robot.t_min)
+    return bool(inside and np.all(robot.drum_radius * np.abs(T) <= robot.stall_torque))
+
+
+@pytest.mark.parametrize(("name", "stall", "cause"), [
+    ("robocrane-regulation", None, "tension"),  # six cables: the closed form
+    ("ipanema1-regulation", None, "tension"),  # eight: the distribution, by bisection
+    ("ipanema1-regulation", 16.0, "torque"),
+])  # fmt: skip
+def test_the_static_goal_limit_is_where_the_goal_stops_being_held(name, stall, cause):
+    sc = cr.load_scenario(name)
+    if stall is not None:
+        sc = sc.with_changes(robot=sc.robot.with_changes(stall_torque=np.full(8, stall)))
+    limit = static_goal_limit(sc)
+    assert limit.cause == cause and limit.payload > 1.0
+    assert _holds(sc, limit.payload * (1 - 1e-5)) and not _holds(sc, limit.payload * (1 + 1e-5))
+    if sc.robot.n_cables > 6:
+        # the tensions are not proportional to the mass there: scaling the empty robot's, as
+        # for six cables, misses (by +50 % at the tension limit, by −75 % at 16 N·m)
+        robot = sc.robot
+        T = robot.static_tensions(sc.goal)
+        scaled = min(robot.stall_torque / (robot.drum_radius * T / robot.mass)) - robot.mass
+        assert abs(scaled - limit.payload) > 0.2 * limit.payload
 
 
 def test_printed_table4_gains_violate_the_torque_line_at_once():

@@ -259,7 +259,7 @@ def _cmd_simulate(args):
 
 def _cmd_dlcc(args):
     from . import plots
-    from .dlcc import dlcc, optimize_gains, print_progress, static_goal_bound
+    from .dlcc import dlcc, optimize_gains, print_progress, static_goal_limit
     from .scenario_file import load_scenario
     from .simulation import simulate
 
@@ -295,8 +295,10 @@ def _cmd_dlcc(args):
         engine=eng,
     )
     print(res.describe())
-    bound = static_goal_bound(sc)
-    print(f"static torque at the goal reaches the stall torque at {bound:.3f} kg")
+    limit = static_goal_limit(sc)
+    bound = limit.payload
+    what = "a motor's stall torque" if limit.cause == "torque" else "a cable's tension limit"
+    print(f"at rest at the goal the robot reaches {what} at {bound:.3f} kg")
     report.update(
         dlcc=res.dlcc,
         resolution=res.resolution,
@@ -305,6 +307,7 @@ def _cmd_dlcc(args):
         binding_constraint=None if res.binding is None else res.binding.constraint,
         feasible_above=res.feasible_above,
         static_goal_bound=bound,
+        static_goal_bound_cause=limit.cause,
         notes=res.notes,
         scan=[
             {

@@ -15,7 +15,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -241,18 +241,77 @@ def static_bound_near_goal(
     return best
 
 
-def static_goal_bound(scenario: Scenario) -> float:
-    """Payload at which the static torque at the goal reaches a motor's stall torque [kg].
+#: the payload [kg] beyond which :func:`static_goal_limit` stops looking on a redundant robot
+STATIC_SEARCH_LIMIT = 1e6
 
-    At rest ``τ = r T`` and the tensions are proportional to the total mass, so the bound is
-    ``min_i τ_s,i / (r_i T_i / m) − m_ee`` with ``T`` the static tensions of the empty
-    end-effector. A motion that settles at the goal cannot carry more (one that ends within
-    ``R_e`` of it, short of it, may carry slightly more).
+
+class StaticLimit(NamedTuple):
+    """The payload a robot can hold at rest at a pose, and what bounds it
+    (:func:`static_goal_limit`)."""
+
+    payload: float  #: [kg]
+    cause: str  #: ``"torque"`` (a motor's stall torque) or ``"tension"`` (a cable's limits)
+
+
+def static_goal_limit(scenario: Scenario, resolution: float = 1e-6) -> StaticLimit:
+    """Payload at which the robot at rest at the goal reaches a motor's stall torque or a
+    cable's tension limit, whichever comes first, and which it is.
+
+    At rest ``τ = r T``. With six cables the tensions are unique and proportional to the total
+    mass ``m``: the torque bound is ``min_i τ_s,i / (r_i |T_i| / m) − m_ee`` and the tension
+    bound ``min_i t_max,i / (T_i / m) − m_ee`` over the cables in tension, with ``T`` the
+    static tensions of the empty end-effector (negative where the empty one is already beyond
+    it). With more, the scenario's tension distribution shares the weight; its tensions grow
+    with the payload only affinely (towards a reference that does not scale) and change law
+    where a cable reaches a limit, so the bound is found by bisection on the distribution's
+    static tensions, to ``resolution`` [kg]: the payload is 0 where the empty end-effector is
+    beyond it and ``inf`` where nothing up to ``STATIC_SEARCH_LIMIT`` reaches it. A motion
+    that settles at the goal cannot carry more (one that ends within ``R_e`` of it, short of
+    it, may carry slightly more).
     """
     robot = scenario.robot
-    T = robot.static_tensions(scenario.goal, 0.0)
-    per_kg = robot.drum_radius * T / robot.mass
-    return float(np.min(robot.stall_torque / per_kg) - robot.mass)
+    if robot.n_cables == 6:
+        T = robot.static_tensions(scenario.goal, 0.0)
+        with np.errstate(divide="ignore"):
+            per_kg = robot.drum_radius * np.abs(T) / robot.mass  # static torque per kg
+            torque = np.where(T != 0.0, robot.stall_torque / per_kg, np.inf)
+            tension = np.where(T > 0.0, robot.t_max / (T / robot.mass), np.inf)
+        bound = min(float(np.min(torque)), float(np.min(tension)))
+        cause = "torque" if np.min(torque) <= np.min(tension) else "tension"
+        return StaticLimit(bound - robot.mass, cause)
+    method = scenario.distribution_method()
+
+    def cause_at(payload):
+        """What bounds the static load at ``payload``, or None where it holds."""
+        try:
+            T = robot.inverse_dynamics(scenario.goal, np.zeros(6), np.zeros(6), payload, method)
+        except PoseError:
+            return "tension"  # no tensions within the limits hold it
+        return None if np.all(robot.drum_radius * np.abs(T) <= robot.stall_torque) else "torque"
+
+    first = cause_at(0.0)
+    if first is not None:
+        return StaticLimit(0.0, first)
+    lo, hi = 0.0, max(robot.mass, 1.0)
+    cause = cause_at(hi)
+    while cause is None:
+        if hi > STATIC_SEARCH_LIMIT:
+            return StaticLimit(np.inf, "torque")
+        lo, hi = hi, 2.0 * hi
+        cause = cause_at(hi)
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        at = cause_at(mid)
+        if at is None:
+            lo = mid
+        else:
+            hi, cause = mid, at
+    return StaticLimit(lo, cause)
+
+
+def static_goal_bound(scenario: Scenario) -> float:
+    """:func:`static_goal_limit`'s payload [kg]."""
+    return static_goal_limit(scenario).payload
 
 
 @dataclass(frozen=True)
