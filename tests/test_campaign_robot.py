@@ -69,11 +69,14 @@ def test_the_settings_reach_the_controller(robocrane):
     hard = ch.base_scenario("cbf")
     assert base.avoidance.speed_limit == hard.avoidance.speed_limit
     assert base.model_payload == hard.model_payload and base.payload == hard.payload
+    light = crb.base_scenario(crb.RobotCampaign(robocrane, payload=0.2, load_error=0.05))
+    assert (light.model_payload, light.payload) == (0.2, pytest.approx(0.25, abs=1e-15))
 
 
 @pytest.mark.parametrize("field, value", [("crossing", -0.1), ("crossing", np.nan),
                                           ("alpha", 0.0), ("alpha_distance", "rim"),
-                                          ("duration", 0.0)])  # fmt: skip
+                                          ("duration", 0.0), ("payload", -1.0),
+                                          ("load_error", np.inf)])  # fmt: skip
 def test_bad_settings_are_refused_by_name(robocrane, field, value):
     with pytest.raises(cr.ConfigError, match=field):
         crb.RobotCampaign(robocrane, **{field: value})
@@ -136,10 +139,13 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     common = ["campaign", "--kind", "robot", "--robot", "robocrane", "--runs", "2", "--workers",
               "1"]  # fmt: skip
     assert main([*common, "--out", str(a)]) == 0
-    assert main([*common, "--alpha", "0.3", "--alpha-distance", "sphere", "--out", str(b)]) == 0
+    assert main([*common, "--alpha", "0.3", "--alpha-distance", "sphere", "--payload", "0.5",
+                 "--load-error", "0.02", "--out", str(b)]) == 0  # fmt: skip
     sa, sb = json.loads(a.read_text()), json.loads(b.read_text())
     assert (sa["robot"], sa["seed"], sa["crossing"], sa["slide_hand"], sa["law"]) == (
         "robocrane", 1, 0.0, False, "cbf")  # fmt: skip
+    assert (sa["payload"], sa["load_error"], sb["payload"], sb["load_error"]) == (1.0, 0.1, 0.5,
+                                                                                  0.02)  # fmt: skip
     assert sa["cases"] == sb["cases"]  # the same draws; another law's settings
     assert [r["final_error"] for r in sa["per_case"]] != [r["final_error"] for r in sb["per_case"]]
 
@@ -151,6 +157,9 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     (["--kind", "robot"], "--robot: the robot campaign needs a robot"),
     (["--kind", "robot", "--robot", "nosuchrobot"], "nosuchrobot"),
     (["--kind", "hard", "--slide-hand"], "--slide-hand: only the robot campaign"),
+    (["--payload", "0.2"], "--payload: only the robot campaign"),
+    (["--kind", "hard", "--load-error", "0"], "--load-error: only the robot campaign"),
+    (["--kind", "robot", "--robot", "robocrane", "--payload", "-1"], "payload: must be a mass"),
 ])  # fmt: skip
 def test_the_cli_refuses_robot_options_where_they_do_not_apply(argv, message, capsys):
     assert main(["campaign", "--runs", "1", *argv]) == 2

@@ -18,13 +18,14 @@ tasks scaled to the robot instead. Each case
 
 A case is a task only where both ends keep ``END_CLEARANCE`` (4 cm, the hard campaign's) from
 the sphere (end-effector sphere and cables). The controller is the hard campaign's
-(:func:`cablerobot.campaign_hard.base_scenario`): Table III's weights, a model 0.1 kg short
-of the plant's payload and, under ``law = "cbf"``, its speed limit and refuges, but no
-ceiling (a fully constrained robot has anchors below its workspace). The safety sphere is the
-end-effector sphere's radius plus ``SENSING`` (0.25 m, ICaSbot's RR), since the laws measure
-it from the end-effector's centre. A run succeeds as in the hard campaign
-(:func:`cablerobot.campaign_hard.succeeds`): it completes, nothing collides, and its final
-position error is at most 1 cm above its obstacle-free twin's.
+(:func:`cablerobot.campaign_hard.base_scenario`): Table III's weights, a payload of 1 kg as
+the model knows it and 0.1 kg more on the plant (both settings of :class:`RobotCampaign`, as a
+1 kg payload suits ICaSbot but not every robot) and, under ``law = "cbf"``, its speed limit
+and refuges, but no ceiling (a fully constrained robot has anchors below its workspace).
+The safety sphere is the end-effector sphere's radius plus ``SENSING`` (0.25 m, ICaSbot's
+RR), since the laws measure it from the end-effector's centre. A run succeeds as in the hard
+campaign (:func:`cablerobot.campaign_hard.succeeds`): it completes, nothing collides, and its
+final position error is at most 1 cm above its obstacle-free twin's.
 """
 
 import math
@@ -76,6 +77,10 @@ class RobotCampaign:
     slide_hand : bool
         The avoidance setting of that name
         (:class:`cablerobot.obstacles.AvoidanceSettings`; off, as by default).
+    payload : float
+        The payload the controller's model assumes [kg] (the hard campaign's 1 kg).
+    load_error : float
+        How much more the plant carries [kg] (the hard campaign's 0.1 kg).
     """
 
     robot: Robot
@@ -84,6 +89,8 @@ class RobotCampaign:
     alpha_distance: str = "centre"
     duration: float = DURATION
     slide_hand: bool = False
+    payload: float = 1.0
+    load_error: float = ch.LOAD_ERROR
 
     def __post_init__(self):
         if not isinstance(self.robot, Robot):
@@ -97,6 +104,10 @@ class RobotCampaign:
                               f"got {self.alpha_distance!r}")  # fmt: skip
         if not (math.isfinite(self.duration) and self.duration > 0.0):
             raise ConfigError(f"duration: must be a positive time [s], got {self.duration}")
+        for key in ("payload", "load_error"):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ConfigError(f"{key}: must be a mass of 0 or more [kg], got {value}")
 
 
 @dataclass(frozen=True)
@@ -120,7 +131,8 @@ def base_scenario(settings, law="cbf"):
                         ceiling_gap=None, slide_hand=settings.slide_hand)  # fmt: skip
     home = np.asarray(robot.home_pose, float)
     return hard.with_changes(robot=robot, start=home, goal=home, avoidance=avoidance,
-                             name="campaign-robot")  # fmt: skip
+                             payload=settings.payload + settings.load_error,
+                             model_payload=settings.payload, name="campaign-robot")  # fmt: skip
 
 
 #: the case's :class:`Obstacle` objects (stored as the hard campaign's)

@@ -377,7 +377,8 @@ def _anchor_note(summary):
 
 
 #: the campaign options that only the robot campaign (``--kind robot``) takes
-_ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance", "slide_hand")
+_ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance", "slide_hand", "payload",
+                           "load_error")  # fmt: skip
 #: each campaign kind's default seed
 _CAMPAIGN_SEEDS = {"standard": 20261213, "hard": 20261214, "robot": 1}
 #: the law each campaign kind runs unless ``--law`` names another: the one its results were
@@ -393,6 +394,7 @@ class _Study(NamedTuple):
     summarize: Callable  #: ``summarize(rows)``: the summary
     scenario: Callable  #: ``scenario(case)``: the scenario a case runs
     robot: str  #: the robot as a scenario file names it (bundled name or absolute path)
+    settings: object = None  #: the robot campaign's settings (its ``RobotCampaign``)
 
 
 def _campaign_study(args, law):
@@ -422,11 +424,14 @@ def _campaign_study(args, law):
         alpha=1.0 if args.alpha is None else args.alpha,
         alpha_distance=args.alpha_distance or "centre",
         slide_hand=bool(args.slide_hand),
+        payload=1.0 if args.payload is None else args.payload,
+        load_error=campaign_robot.ch.LOAD_ERROR if args.load_error is None else args.load_error,
     )
     return _Study(lambda n, seed: campaign_robot.draw_cases(n, settings, seed),
                   lambda cases, eng: campaign_robot.run_campaign(cases, settings, law, engine=eng),
                   campaign_robot.summarize_campaign,
-                  lambda case: campaign_robot.case_scenario(case, settings, law), ref)  # fmt: skip
+                  lambda case: campaign_robot.case_scenario(case, settings, law), ref,
+                  settings)  # fmt: skip
 
 
 def _cmd_campaign(args):
@@ -478,8 +483,9 @@ def _cmd_campaign(args):
         s.update(kind=args.kind, seed=seed, law=law, cases=[asdict(c) for c in cases],
                  per_case=rows)  # fmt: skip
         if args.kind == "robot":
-            s.update(robot=study.robot, crossing=args.crossing or 0.0,
-                     slide_hand=bool(args.slide_hand))  # fmt: skip
+            st = study.settings
+            s.update(robot=study.robot, crossing=st.crossing, slide_hand=st.slide_hand,
+                     payload=st.payload, load_error=st.load_error)  # fmt: skip
         write_json(s, args.out)
     return 0
 
