@@ -73,6 +73,13 @@ def test_the_settings_reach_the_controller(robocrane):
     assert (light.model_payload, light.payload) == (0.2, pytest.approx(0.25, abs=1e-15))
 
 
+def test_a_home_pose_that_cannot_hold_the_payload_is_named(robocrane):
+    heavy = crb.RobotCampaign(robocrane, payload=500.0)  # RoboCrane's limits bind at 202.5 kg
+    with pytest.raises(cr.PoseError, match=r"home_pose, which cannot hold the campaign's "
+                       r"payload \(500 kg for the model, 500.1 kg for the plant"):  # fmt: skip
+        crb.draw_cases(1, heavy)
+
+
 @pytest.mark.parametrize("field, value", [("crossing", -0.1), ("crossing", np.nan),
                                           ("alpha", 0.0), ("alpha_distance", "rim"),
                                           ("duration", 0.0), ("payload", -1.0),

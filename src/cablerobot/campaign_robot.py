@@ -35,7 +35,7 @@ import numpy as np
 
 from . import campaign_hard as ch
 from .campaign import ends_clear, run_chunked
-from .errors import CableRobotError, ConfigError
+from .errors import CableRobotError, ConfigError, PoseError
 from .obstacles import ALPHA_DISTANCES, Obstacle
 from .robot import Robot
 
@@ -130,9 +130,18 @@ def base_scenario(settings, law="cbf"):
                         alpha=settings.alpha, alpha_distance=settings.alpha_distance,
                         ceiling_gap=None, slide_hand=settings.slide_hand)  # fmt: skip
     home = np.asarray(robot.home_pose, float)
-    return hard.with_changes(robot=robot, start=home, goal=home, avoidance=avoidance,
-                             payload=settings.payload + settings.load_error,
-                             model_payload=settings.payload, name="campaign-robot")  # fmt: skip
+    try:
+        return hard.with_changes(robot=robot, start=home, goal=home, avoidance=avoidance,
+                                 payload=settings.payload + settings.load_error,
+                                 model_payload=settings.payload,
+                                 name="campaign-robot")  # fmt: skip
+    except PoseError as exc:
+        raise PoseError(
+            f"robot campaign: every case starts at robot {robot.name!r}'s home_pose, which "
+            f"cannot hold the campaign's payload ({settings.payload:g} kg for the model, "
+            f"{settings.payload + settings.load_error:g} kg for the plant; --payload and "
+            f"--load-error set them): {exc}"
+        ) from exc
 
 
 #: the case's :class:`Obstacle` objects (stored as the hard campaign's)
