@@ -75,8 +75,8 @@ def test_the_settings_reach_the_controller(robocrane):
 
 def test_a_home_pose_that_cannot_hold_the_payload_is_named(robocrane):
     heavy = crb.RobotCampaign(robocrane, payload=500.0)  # RoboCrane's limits bind at 202.5 kg
-    with pytest.raises(cr.PoseError, match=r"home_pose, which cannot hold the campaign's "
-                       r"payload \(500 kg for the model, 500.1 kg for the plant"):  # fmt: skip
+    with pytest.raises(cr.PoseError, match=r"home_pose of robot 'robocrane', which cannot hold "
+                       r"the campaign's payload \(500 kg for the model, 500.1 kg for the plant"):  # fmt: skip
         crb.draw_cases(1, heavy)
 
 

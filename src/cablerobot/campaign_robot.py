@@ -137,8 +137,8 @@ def base_scenario(settings, law="cbf"):
                                  name="campaign-robot")  # fmt: skip
     except PoseError as exc:
         raise PoseError(
-            f"robot campaign: every case starts at robot {robot.name!r}'s home_pose, which "
-            f"cannot hold the campaign's payload ({settings.payload:g} kg for the model, "
+            f"robot campaign: every case starts at the home_pose of robot {robot.name!r}, "
+            f"which cannot hold the campaign's payload ({settings.payload:g} kg for the model, "
             f"{settings.payload + settings.load_error:g} kg for the plant; --payload and "
             f"--load-error set them): {exc}"
         ) from exc
