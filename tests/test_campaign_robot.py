@@ -75,8 +75,9 @@ def test_the_settings_reach_the_controller(robocrane):
 
 def test_a_home_pose_that_cannot_hold_the_payload_is_named(robocrane):
     heavy = crb.RobotCampaign(robocrane, payload=500.0)  # RoboCrane's limits bind at 202.5 kg
-    with pytest.raises(cr.PoseError, match=r"home_pose of robot 'robocrane', which cannot hold "
-                       r"the campaign's payload \(500 kg for the model, 500.1 kg for the plant"):  # fmt: skip
+    message = (r"home_pose of robot 'robocrane', which cannot hold the campaign's payload "
+               r"\(500 kg for the model, 500.1 kg for the plant")  # fmt: skip
+    with pytest.raises(cr.PoseError, match=message):
         crb.draw_cases(1, heavy)
 
 
@@ -147,12 +148,14 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
               "1"]  # fmt: skip
     assert main([*common, "--out", str(a)]) == 0
     assert main([*common, "--alpha", "0.3", "--alpha-distance", "sphere", "--payload", "0.5",
-                 "--load-error", "0.02", "--out", str(b)]) == 0  # fmt: skip
+                 "--load-error", "0.02", "--duration", "8", "--out", str(b)]) == 0  # fmt: skip
     sa, sb = json.loads(a.read_text()), json.loads(b.read_text())
     assert (sa["robot"], sa["seed"], sa["crossing"], sa["slide_hand"], sa["law"]) == (
         "robocrane", 1, 0.0, False, "cbf")  # fmt: skip
     assert (sa["payload"], sa["load_error"], sb["payload"], sb["load_error"]) == (1.0, 0.1, 0.5,
                                                                                   0.02)  # fmt: skip
+    assert (sa["duration"], sb["duration"]) == (16.0, 8.0)
+    assert max(r["free_final_error"] for r in sb["per_case"]) > 0.0
     assert sa["cases"] == sb["cases"]  # the same draws; another law's settings
     assert [r["final_error"] for r in sa["per_case"]] != [r["final_error"] for r in sb["per_case"]]
 
@@ -166,6 +169,7 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     (["--kind", "hard", "--slide-hand"], "--slide-hand: only the robot campaign"),
     (["--payload", "0.2"], "--payload: only the robot campaign"),
     (["--kind", "hard", "--load-error", "0"], "--load-error: only the robot campaign"),
+    (["--duration", "5"], "--duration: only the robot campaign"),
     (["--kind", "robot", "--robot", "robocrane", "--payload", "-1"], "payload: must be a mass"),
 ])  # fmt: skip
 def test_the_cli_refuses_robot_options_where_they_do_not_apply(argv, message, capsys):

@@ -377,8 +377,8 @@ def _anchor_note(summary):
 
 
 #: the campaign options that only the robot campaign (``--kind robot``) takes
-_ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance", "slide_hand", "payload",
-                           "load_error")  # fmt: skip
+_ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance", "slide_hand", "duration",
+                           "payload", "load_error")  # fmt: skip
 #: each campaign kind's default seed
 _CAMPAIGN_SEEDS = {"standard": 20261213, "hard": 20261214, "robot": 1}
 #: the law each campaign kind runs unless ``--law`` names another: the one its results were
@@ -424,6 +424,7 @@ def _campaign_study(args, law):
         alpha=1.0 if args.alpha is None else args.alpha,
         alpha_distance=args.alpha_distance or "centre",
         slide_hand=bool(args.slide_hand),
+        duration=campaign_robot.DURATION if args.duration is None else args.duration,
         payload=1.0 if args.payload is None else args.payload,
         load_error=campaign_robot.ch.LOAD_ERROR if args.load_error is None else args.load_error,
     )
@@ -485,7 +486,8 @@ def _cmd_campaign(args):
         if args.kind == "robot":
             st = study.settings
             s.update(robot=study.robot, crossing=st.crossing, slide_hand=st.slide_hand,
-                     payload=st.payload, load_error=st.load_error)  # fmt: skip
+                     duration=st.duration, payload=st.payload,
+                     load_error=st.load_error)  # fmt: skip
         write_json(s, args.out)
     return 0
 

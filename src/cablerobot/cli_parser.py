@@ -168,6 +168,8 @@ def build_parser(commands):
                    "(default) or its sphere")  # fmt: skip
     hand_help = "robot campaign: a slide round an obstacle keeps its side (slide_hand)"
     s.add_argument("--slide-hand", action="store_true", default=None, help=hand_help)
+    s.add_argument("--duration", type=float, metavar="S",
+                   help="robot campaign: each run's length (default 16 s)")  # fmt: skip
     s.add_argument("--payload", type=float, metavar="KG",
                    help="robot campaign: the payload the model knows (default 1 kg)")  # fmt: skip
     s.add_argument("--load-error", type=float, metavar="KG",
