@@ -285,7 +285,9 @@ def static_goal_limit(scenario: Scenario, resolution: float = 1e-6) -> StaticLim
         """What bounds the static load at ``payload``, or None where it holds."""
         try:
             T = robot.inverse_dynamics(scenario.goal, np.zeros(6), np.zeros(6), payload, method)
-        except PoseError:
+        except PoseError as exc:
+            if "wrench infeasible" not in str(exc):
+                raise  # a singular pose is no payload's limit
             return "tension"  # no tensions within the limits hold it
         return None if np.all(robot.drum_radius * np.abs(T) <= robot.stall_torque) else "torque"
 
