@@ -418,16 +418,9 @@ def _campaign_study(args, law):
                           "robot file)")  # fmt: skip
     robot = load_robot(args.robot)  # a bundled name, a robot file or a CASPR model
     ref = args.robot if args.robot in names("robots") else str(Path(args.robot).resolve())
-    settings = campaign_robot.RobotCampaign(
-        robot,
-        crossing=0.0 if args.crossing is None else args.crossing,
-        alpha=1.0 if args.alpha is None else args.alpha,
-        alpha_distance=args.alpha_distance or "centre",
-        slide_hand=bool(args.slide_hand),
-        duration=campaign_robot.DURATION if args.duration is None else args.duration,
-        payload=1.0 if args.payload is None else args.payload,
-        load_error=campaign_robot.ch.LOAD_ERROR if args.load_error is None else args.load_error,
-    )
+    # the options given, each the RobotCampaign field of its name; the rest keep its defaults
+    options = {o: getattr(args, o) for o in given if o != "robot"}
+    settings = campaign_robot.RobotCampaign(robot, **options)
     return _Study(lambda n, seed: campaign_robot.draw_cases(n, settings, seed),
                   lambda cases, eng: campaign_robot.run_campaign(cases, settings, law, engine=eng),
                   campaign_robot.summarize_campaign,
