@@ -199,8 +199,9 @@ def test_the_reference_tension_is_the_one_the_distribution_stays_nearest_to(tmp_
 
 
 def test_a_light_platform_rated_for_kilonewtons_holds_with_a_reference_near_its_weight():
-    # CASPR's SEGESTA (0.125 kg, cables rated 0–5000 N): at the default reference (2.5 kN per
-    # cable) this robot-campaign case diverges; with t_ref = 5 N it completes
+    # CASPR's SEGESTA (0.125 kg, cables rated 0–5000 N): nearest to the default reference
+    # (2.5 kN) the distribution commands up to 5 kN in motion and this robot-campaign case
+    # diverges; with t_ref = 5 N it completes
     from cablerobot import campaign_robot as crb
 
     robot = cr.load_robot(DATA / "SEGESTA")
@@ -209,11 +210,11 @@ def test_a_light_platform_rated_for_kilonewtons_holds_with_a_reference_near_its_
     for ref in (None, 5.0):
         settings = crb.RobotCampaign(robot.with_changes(t_ref=ref))
         case = crb.draw_cases(5, settings, seed=1)[4]
-        r = cr.simulate(crb.case_scenario(case, settings, "cbf"), warn=False)
-        outcome[ref] = r.summary
-    assert outcome[None]["status"] == "diverged"
-    assert outcome[5.0]["status"] == "ok" and not outcome[5.0]["obstacles"]["collided"]
-    assert outcome[5.0]["final_position_error_norm"] < 0.01
+        outcome[ref] = cr.simulate(crb.case_scenario(case, settings, "cbf"), warn=False)
+    wide, near = outcome[None], outcome[5.0]
+    assert wide.summary["status"] == "diverged" and wide.tensions_cmd.max() == 5000.0
+    assert near.summary["status"] == "ok" and not near.summary["obstacles"]["collided"]
+    assert near.summary["final_position_error_norm"] < 0.01 and near.tensions_cmd.max() < 10.0
 
 
 def test_limits_that_make_the_goal_statically_infeasible(tmp_path):

@@ -82,10 +82,11 @@ class Robot:
         Reference tension of the tension distribution (robots of more than six cables) [N],
         within the limits: the ``"qp"`` method commands the tensions nearest to it, the closed
         form corrects it. Default (None): :meth:`reference_tension`'s middle of the limits,
-        the field's usual choice; a light platform with wide limits (a 0.1 kg platform on
-        cables rated to 5 kN) then carries kilonewtons of internal tension, which the
-        closed loop's held commands cannot keep balanced, so give such a robot a reference
-        near the tensions its weight needs.
+        the field's usual choice. On a light platform with wide limits (a 0.1 kg platform
+        on cables rated to 5 kN) that reference lies far from what the platform needs, and
+        in motion the distribution then commands kilonewtons, which a held command cannot
+        keep balanced over a control step. Give such a robot a reference near the tensions
+        its weight needs.
     com_offset : ndarray, shape (3,)
         Where the centre of mass lies in the frame the robot's file gave its attachments in
         [m] (information only: :attr:`attachments` and every pose ``X`` refer to the centre of
