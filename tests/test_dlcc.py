@@ -70,6 +70,13 @@ def test_the_static_goal_limit_is_where_the_goal_stops_being_held(name, stall, c
         assert abs(scaled - limit.payload) > 0.2 * limit.payload
 
 
+def test_a_static_limit_that_nothing_reaches_is_inf_with_no_cause():
+    sc = cr.load_scenario("ipanema1-regulation")
+    free = sc.robot.with_changes(t_max=np.inf, stall_torque=np.full(8, 1e12))
+    # no tension limit, motors that would hold 1e12 N m: nothing binds below STATIC_SEARCH_LIMIT
+    assert static_goal_limit(sc.with_changes(robot=free)) == (np.inf, "none")
+
+
 def test_printed_table4_gains_violate_the_torque_line_at_once():
     res = dlcc(cr.load_scenario("sec41-table4"), resolution=0.05, max_payload=1.0)
     assert res.dlcc == 0.0

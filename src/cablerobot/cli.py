@@ -297,8 +297,11 @@ def _cmd_dlcc(args):
     print(res.describe())
     limit = static_goal_limit(sc)
     bound = limit.payload
-    what = "a motor's stall torque" if limit.cause == "torque" else "a cable's tension limit"
-    print(f"at rest at the goal the robot reaches {what} at {bound:.3f} kg")
+    if limit.cause == "none":
+        print("at rest at the goal no stall torque or tension limit binds")
+    else:
+        what = "a motor's stall torque" if limit.cause == "torque" else "a cable's tension limit"
+        print(f"at rest at the goal the robot reaches {what} at {bound:.3f} kg")
     report.update(
         dlcc=res.dlcc,
         resolution=res.resolution,

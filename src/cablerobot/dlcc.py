@@ -250,7 +250,9 @@ class StaticLimit(NamedTuple):
     (:func:`static_goal_limit`)."""
 
     payload: float  #: [kg]
-    cause: str  #: ``"torque"`` (a motor's stall torque) or ``"tension"`` (a cable's limits)
+    #: ``"torque"`` (a motor's stall torque), ``"tension"`` (a cable's limits), or ``"none"``
+    #: (``payload`` is ``inf``: neither binds)
+    cause: str
 
 
 def static_goal_limit(scenario: Scenario, resolution: float = 1e-6) -> StaticLimit:
@@ -278,7 +280,7 @@ def static_goal_limit(scenario: Scenario, resolution: float = 1e-6) -> StaticLim
             tension = np.where(T > 0.0, robot.t_max / (T / robot.mass), np.inf)
         bound = min(float(np.min(torque)), float(np.min(tension)))
         cause = "torque" if np.min(torque) <= np.min(tension) else "tension"
-        return StaticLimit(bound - robot.mass, cause)
+        return StaticLimit(bound - robot.mass, cause if np.isfinite(bound) else "none")
     method = scenario.distribution_method()
 
     def cause_at(payload):
@@ -298,7 +300,7 @@ def static_goal_limit(scenario: Scenario, resolution: float = 1e-6) -> StaticLim
     cause = cause_at(hi)
     while cause is None:
         if hi > STATIC_SEARCH_LIMIT:
-            return StaticLimit(np.inf, "torque")
+            return StaticLimit(np.inf, "none")
         lo, hi = hi, 2.0 * hi
         cause = cause_at(hi)
     while hi - lo > resolution:
