@@ -22,6 +22,7 @@ from .errors import (
     PoseError,
     SimulationError,
     SlackCableWarning,
+    WrenchInfeasibleError,
 )
 from .regulator import LQRSettings, PDSettings, lqr_gain
 from .robot import Robot
@@ -45,6 +46,7 @@ __all__ = [
     "Scenario",
     "SimulationError",
     "SlackCableWarning",
+    "WrenchInfeasibleError",
     "dlcc",
     "load_robot",
     "load_scenario",

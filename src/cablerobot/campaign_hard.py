@@ -47,6 +47,8 @@ RADII = (0.015, 0.035)
 MAX_SPEED = 0.35
 #: what both ends keep from every obstacle for a case to count [m]
 END_CLEARANCE = 0.04
+#: payload the controller's model assumes [kg]
+PAYLOAD = 1.0
 #: payload the plant carries beyond the model's [kg]
 LOAD_ERROR = 0.1
 #: a run succeeds with a final position error at most this above its obstacle-free twin's [m]
@@ -90,8 +92,8 @@ def base_scenario(law="guarded", duration=12.0):
         regulator=LQRSettings(
             q_pos=[1, 1, 200, 1, 1, 1], q_vel=[0.11, 0.11, 20, 0.11, 0.11, 0.11], r=1.0
         ),
-        payload=1.0 + LOAD_ERROR,
-        model_payload=1.0,
+        payload=PAYLOAD + LOAD_ERROR,
+        model_payload=PAYLOAD,
         avoidance=AvoidanceSettings(
             safety_radius=0.25,
             alpha=1.0,

@@ -89,7 +89,7 @@ class RobotCampaign:
     alpha_distance: str = "centre"
     duration: float = DURATION
     slide_hand: bool = False
-    payload: float = 1.0
+    payload: float = ch.PAYLOAD
     load_error: float = ch.LOAD_ERROR
 
     def __post_init__(self):

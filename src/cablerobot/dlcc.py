@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .errors import CableRobotError, ConfigError, PoseError
+from .errors import CableRobotError, ConfigError, PoseError, WrenchInfeasibleError
 from .parallel import pmap
 from .simulation import simulate
 from .verdict import R_E, Violation, check_constraints
@@ -287,10 +287,8 @@ def static_goal_limit(scenario: Scenario, resolution: float = 1e-6) -> StaticLim
         """What bounds the static load at ``payload``, or None where it holds."""
         try:
             T = robot.inverse_dynamics(scenario.goal, np.zeros(6), np.zeros(6), payload, method)
-        except PoseError as exc:
-            if "wrench infeasible" not in str(exc):
-                raise  # a singular pose is no payload's limit
-            return "tension"  # no tensions within the limits hold it
+        except WrenchInfeasibleError:
+            return "tension"  # no tensions within the limits hold it (a singular pose raises)
         return None if np.all(robot.drum_radius * np.abs(T) <= robot.stall_torque) else "torque"
 
     first = cause_at(0.0)

@@ -13,6 +13,10 @@ class PoseError(CableRobotError, ValueError):
     """A pose is singular (Jacobian or Euler rates) or not reachable with positive tensions."""
 
 
+class WrenchInfeasibleError(PoseError):
+    """No tensions within a robot's limits produce the wrench a pose or motion needs."""
+
+
 class ControllerError(CableRobotError, ValueError):
     """A controller cannot be built for this robot (e.g. a non-square cable set)."""
 

@@ -17,7 +17,7 @@ from .core import dynamics, kinematics, motors
 from .core import tension_distribution as td
 from .core.model import Model
 from .core.rotation import euler_from_matrix, rotation_matrix
-from .errors import ConfigError, KinematicsWarning, PoseError
+from .errors import ConfigError, KinematicsWarning, PoseError, WrenchInfeasibleError
 from .validation import as_array, as_float
 
 #: |θ| above this is treated as the Euler-rate singularity θ = ±π/2 [rad]
@@ -419,7 +419,8 @@ class Robot:
         ------
         PoseError
             ``S_J`` singular at ``X``; ``n < 6`` (the acceleration cannot in general be
-            produced); ``n > 6`` and no tensions within the limits produce it (the message
+            produced); ``n > 6`` and no tensions within the limits produce it
+            (:class:`~cablerobot.errors.WrenchInfeasibleError`, a ``PoseError``; the message
             gives the wrench error of the nearest feasible wrench).
         """
         X = check_pose(X, "X")
@@ -444,7 +445,7 @@ class Robot:
         T, residual, ok = td.distribute(np.ascontiguousarray(S.T), -w, self.t_min, self.t_max,
                                         dist)  # fmt: skip
         if not ok or residual > 0.0:
-            raise PoseError(
+            raise WrenchInfeasibleError(
                 f"X: wrench infeasible: no tensions within [t_min, t_max] produce it at "
                 f"{X.tolist()} with payload {payload} kg (nearest feasible wrench misses by "
                 f"{residual:.3g})"
