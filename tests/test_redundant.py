@@ -219,15 +219,28 @@ def test_a_light_platform_rated_for_kilonewtons_holds_with_a_reference_near_its_
 
 def test_limits_that_make_the_goal_statically_infeasible(tmp_path):
     robot = cr.load_robot(_robot_file(tmp_path, "t_min = 0.0\nt_max = 50.0"))
-    with pytest.raises(cr.PoseError, match=r"start: statically infeasible: .*wrench infeasible"):
+    with pytest.raises(cr.WrenchInfeasibleError, match=r"start: statically infeasible: .*wrench"):
         cr.load_scenario("ipanema1-regulation").with_changes(robot=robot)
 
 
 def test_six_cable_limits_are_checked_at_the_start():
     base = cr.load_robot("robocrane")
     robot = base.with_changes(t_min=5.0)  # the static tensions are about 3.8 N
-    with pytest.raises(cr.PoseError, match=r"outside its limits \[5, 1000\] N"):
+    with pytest.raises(cr.WrenchInfeasibleError, match=r"outside its limits \[5, 1000\] N"):
         cr.load_scenario("robocrane-regulation").with_changes(robot=robot)
+
+
+def test_a_six_cable_payload_beyond_the_tension_limit_is_a_static_violation():
+    # RoboCrane's goal holds 202.5 kg before cable 1 reaches its 1000 N (static_goal_limit);
+    # 250 kg used to raise a PoseError out of evaluate, and so out of a DLCC search past it
+    from cablerobot.dlcc import evaluate, static_goal_limit
+
+    sc = cr.load_scenario("robocrane-regulation")
+    assert static_goal_limit(sc).payload < 250.0
+    e = evaluate(sc, 250.0)
+    assert not e.feasible and [v.constraint for v in e.violations] == ["static"]
+    assert "goal: statically infeasible" in e.violations[0].detail
+    assert "outside its limits [0, 1000] N" in e.violations[0].detail
 
 
 def test_exact_distribution_needs_six_cables():

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .errors import CableRobotError, ConfigError, PoseError, WrenchInfeasibleError
+from .errors import CableRobotError, ConfigError, WrenchInfeasibleError
 from .parallel import pmap
 from .simulation import simulate
 from .verdict import R_E, Violation, check_constraints
@@ -54,9 +54,7 @@ def evaluate(
     try:
         model = None if model_knows else scenario.assumed_payload
         r = simulate(scenario, payload=payload, model_payload=model, warn=False)
-    except PoseError as exc:
-        if "statically infeasible" not in str(exc):
-            raise
+    except WrenchInfeasibleError as exc:
         v = Violation("static", None, 0.0, float(payload), str(exc))
         margins = {"torque": None, "tension": None, "accuracy": None, "clearance": None}
         return Evaluation(float(payload), False, (v,), margins)

@@ -17,7 +17,7 @@ from .core.scene import Obstacles, clearances
 from .core.sensors import Sensors
 from .core.step import PLANT_MOTOR, PLANT_TENSION
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
-from .errors import ConfigError, ControllerError, PoseError
+from .errors import ConfigError, ControllerError, PoseError, WrenchInfeasibleError
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
 from .regulator import LQRSettings, PDSettings
 from .robot import SINGULAR_RCOND, Robot, _rcond, check_pose, controllability
@@ -373,6 +373,12 @@ class DigitalInputs(NamedTuple):
 def check_static_pose(robot, X, payload, label):
     """Raise :class:`PoseError` unless ``X`` is non-singular and held by positive tensions.
 
+    A pose that the payload makes infeasible (no tensions within the limits hold it at rest,
+    or, with six cables, a cable would have to push) raises the subclass
+    :class:`~cablerobot.errors.WrenchInfeasibleError`, whose message says "statically
+    infeasible": a lighter payload may be held there. A singular pose raises a plain
+    :class:`PoseError`.
+
     Parameters
     ----------
     robot : Robot
@@ -387,19 +393,22 @@ def check_static_pose(robot, X, payload, label):
         raise PoseError(f"{label}: the Jacobian is singular at {X.tolist()}")
     try:
         T = robot.static_tensions(X, payload)
+    except WrenchInfeasibleError as exc:
+        raise WrenchInfeasibleError(f"{label}: statically infeasible: {exc}") from exc
     except PoseError as exc:
-        raise PoseError(f"{label}: statically infeasible: {exc}") from exc
+        raise PoseError(f"{label}: {exc}") from exc
     out = np.flatnonzero((T < robot.t_min) | (T > robot.t_max))
     if out.size and robot.n_cables == 6 and np.all(T > 0):
         i = int(out[0])
-        raise PoseError(
-            f"{label}: static tension of cable {i + 1} is {T[i]:.4g} N at {X.tolist()} with "
-            f"payload {payload} kg, outside its limits [{robot.t_min[i]:g}, {robot.t_max[i]:g}] N"
+        raise WrenchInfeasibleError(
+            f"{label}: statically infeasible: static tension of cable {i + 1} is {T[i]:.4g} N "
+            f"at {X.tolist()} with payload {payload} kg, outside its limits "
+            f"[{robot.t_min[i]:g}, {robot.t_max[i]:g}] N"
         )
     if robot.n_cables == 6 and np.any(T <= 0):
         i = int(np.argmin(T))
-        raise PoseError(
-            f"{label}: static tension of cable {i + 1} is {T[i]:.3g} N at {X.tolist()} "
-            f"with payload {payload} kg; the pose is outside the static workspace "
-            "(cables cannot push)"
+        raise WrenchInfeasibleError(
+            f"{label}: statically infeasible: static tension of cable {i + 1} is {T[i]:.3g} N "
+            f"at {X.tolist()} with payload {payload} kg; the pose is outside the static "
+            "workspace (cables cannot push)"
         )
