@@ -74,15 +74,16 @@ def test_the_settings_reach_the_controller(robocrane):
 
 
 def test_a_home_pose_that_cannot_hold_the_payload_is_named(robocrane):
-    heavy = crb.RobotCampaign(robocrane, payload=500.0)  # RoboCrane's limits bind at 202.5 kg
+    # RoboCrane's limits bind at 202.5 kg; the settings are refused as they are made
     message = (r"home_pose of robot 'robocrane', which cannot hold the campaign's payload "
                r"\(500 kg for the model, 500.1 kg for the plant")  # fmt: skip
-    with pytest.raises(cr.PoseError, match=message):
-        crb.draw_cases(1, heavy)
+    with pytest.raises(cr.WrenchInfeasibleError, match=message):
+        crb.RobotCampaign(robocrane, payload=500.0)
 
 
 @pytest.mark.parametrize("field, value", [("crossing", -0.1), ("crossing", np.nan),
-                                          ("alpha", 0.0), ("alpha_distance", "rim"),
+                                          ("alpha", -1.0), ("alpha", np.nan),
+                                          ("alpha_distance", "rim"),
                                           ("duration", 0.0), ("payload", -1.0),
                                           ("load_error", np.inf)])  # fmt: skip
 def test_bad_settings_are_refused_by_name(robocrane, field, value):
@@ -155,7 +156,12 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     assert (sa["payload"], sa["load_error"], sb["payload"], sb["load_error"]) == (1.0, 0.1, 0.5,
                                                                                   0.02)  # fmt: skip
     assert (sa["duration"], sb["duration"]) == (16.0, 8.0)
-    assert max(r["free_final_error"] for r in sb["per_case"]) > 0.0
+    # --duration alone changes only where the runs stop: the obstacle-free twins' final errors
+    c = tmp_path / "c.json"
+    assert main([*common, "--duration", "8", "--out", str(c)]) == 0
+    sc = json.loads(c.read_text())
+    free = [[r["free_final_error"] for r in s["per_case"]] for s in (sa, sc)]
+    assert sc["duration"] == 8.0 and free[0] != free[1]
     assert sa["cases"] == sb["cases"]  # the same draws; another law's settings
     assert [r["final_error"] for r in sa["per_case"]] != [r["final_error"] for r in sb["per_case"]]
 

@@ -35,8 +35,8 @@ import numpy as np
 
 from . import campaign_hard as ch
 from .campaign import ends_clear, run_chunked
-from .errors import CableRobotError, ConfigError, PoseError
-from .obstacles import ALPHA_DISTANCES, Obstacle
+from .errors import CableRobotError, ConfigError, WrenchInfeasibleError
+from .obstacles import Obstacle
 from .robot import Robot
 
 #: how far each case moves the end-effector from the home pose [m]
@@ -97,17 +97,15 @@ class RobotCampaign:
             raise ConfigError(f"robot campaign: robot must be a Robot, got {type(self.robot)}")
         if not (math.isfinite(self.crossing) and self.crossing >= 0.0):
             raise ConfigError(f"crossing: must be a speed of 0 or more [m/s], got {self.crossing}")
-        if not (math.isfinite(self.alpha) and self.alpha > 0.0):
-            raise ConfigError(f"alpha: must be a positive factor, got {self.alpha}")
-        if self.alpha_distance not in ALPHA_DISTANCES:
-            raise ConfigError(f"alpha_distance: one of {ALPHA_DISTANCES}, "
-                              f"got {self.alpha_distance!r}")  # fmt: skip
         if not (math.isfinite(self.duration) and self.duration > 0.0):
             raise ConfigError(f"duration: must be a positive time [s], got {self.duration}")
         for key in ("payload", "load_error"):
             value = getattr(self, key)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"{key}: must be a mass of 0 or more [kg], got {value}")
+        # the avoidance settings (alpha, alpha_distance, slide_hand) are checked where they
+        # are used, and the home pose against the payload: here, not at the first draw
+        base_scenario(self)
 
 
 @dataclass(frozen=True)
@@ -135,8 +133,8 @@ def base_scenario(settings, law="cbf"):
                                  payload=settings.payload + settings.load_error,
                                  model_payload=settings.payload,
                                  name="campaign-robot")  # fmt: skip
-    except PoseError as exc:
-        raise PoseError(
+    except WrenchInfeasibleError as exc:
+        raise WrenchInfeasibleError(
             f"robot campaign: every case starts at the home_pose of robot {robot.name!r}, "
             f"which cannot hold the campaign's payload ({settings.payload:g} kg for the model, "
             f"{settings.payload + settings.load_error:g} kg for the plant; --payload and "
