@@ -231,7 +231,7 @@ def test_six_cable_limits_are_checked_at_the_start():
 
 
 def test_a_six_cable_payload_beyond_the_tension_limit_is_a_static_violation():
-    # RoboCrane's goal holds 202.5 kg before cable 1 reaches its 1000 N (static_goal_limit);
+    # RoboCrane's goal holds 202.5 kg before a cable reaches its 1000 N (static_goal_limit);
     # 250 kg used to raise a PoseError out of evaluate, and so out of a DLCC search past it
     from cablerobot.dlcc import evaluate, static_goal_limit
 

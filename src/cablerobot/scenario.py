@@ -397,9 +397,11 @@ def check_static_pose(robot, X, payload, label):
         raise WrenchInfeasibleError(f"{label}: statically infeasible: {exc}") from exc
     except PoseError as exc:
         raise PoseError(f"{label}: {exc}") from exc
-    out = np.flatnonzero((T < robot.t_min) | (T > robot.t_max))
-    if out.size and robot.n_cables == 6 and np.all(T > 0):
-        i = int(out[0])
+    # how far each tension lies outside its limits (≤ 0 within them): the message names the
+    # cable furthest out, the one a lighter payload would bring back last
+    beyond = np.maximum(robot.t_min - T, T - robot.t_max)
+    if np.any(beyond > 0) and robot.n_cables == 6 and np.all(T > 0):
+        i = int(np.argmax(beyond))
         raise WrenchInfeasibleError(
             f"{label}: statically infeasible: static tension of cable {i + 1} is {T[i]:.4g} N "
             f"at {X.tolist()} with payload {payload} kg, outside its limits "
