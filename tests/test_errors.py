@@ -94,12 +94,15 @@ def test_malformed_toml_names_the_file(tmp_path):
 
 def test_goal_with_negative_static_tension_is_rejected():
     # above the anchor plane (z < 0 with z down) the cables would have to push
-    with pytest.raises(cr.PoseError, match=r"goal: static tension of cable \d+ is -"):
+    with pytest.raises(
+        cr.WrenchInfeasibleError,
+        match=r"goal: statically infeasible: static tension of cable \d+ is -",
+    ):
         scenario_with(lambda d: d["motion"].update(goal=[0.0, 0.0, -0.1, 0, 0, 0]))
 
 
 def test_goal_far_outside_the_base_is_rejected():
-    with pytest.raises(cr.PoseError, match="goal: static tension"):
+    with pytest.raises(cr.WrenchInfeasibleError, match="goal: statically infeasible: static"):
         scenario_with(lambda d: d["motion"].update(goal=[1.5, 0.0, 0.3, 0, 0, 0]))
 
 
