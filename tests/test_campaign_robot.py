@@ -156,6 +156,8 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     assert (sa["payload"], sa["load_error"], sb["payload"], sb["load_error"]) == (1.0, 0.1, 0.5,
                                                                                   0.02)  # fmt: skip
     assert (sa["duration"], sb["duration"]) == (16.0, 8.0)
+    assert (sa["alpha"], sa["alpha_distance"], sb["alpha"], sb["alpha_distance"]) == (
+        1.0, "centre", 0.3, "sphere")  # fmt: skip
     # --duration alone changes only where the runs stop: the obstacle-free twins' final errors
     c = tmp_path / "c.json"
     assert main([*common, "--duration", "8", "--out", str(c)]) == 0

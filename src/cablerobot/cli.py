@@ -481,7 +481,8 @@ def _cmd_campaign(args):
                  per_case=rows)  # fmt: skip
         if args.kind == "robot":
             st = study.settings
-            s.update(robot=study.robot, crossing=st.crossing, slide_hand=st.slide_hand,
+            s.update(robot=study.robot, crossing=st.crossing, alpha=st.alpha,
+                     alpha_distance=st.alpha_distance, slide_hand=st.slide_hand,
                      duration=st.duration, payload=st.payload,
                      load_error=st.load_error)  # fmt: skip
         write_json(s, args.out)
