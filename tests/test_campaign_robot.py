@@ -1,6 +1,7 @@
 """The robot campaign: tasks scaled to any robot, its rule, its CLI and its saved failures."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -261,3 +262,15 @@ def test_the_cli_keeps_the_slides_hand_on_asking(tmp_path, capsys):
     assert (sa["slide_hand"], sb["slide_hand"]) == (False, True) and sa["cases"] == sb["cases"]
     errors = [s["per_case"][0]["final_error"] for s in (sa, sb)]
     assert errors[1] < 0.1 < 1.0 < errors[0]  # the case above
+
+
+def test_a_payload_many_times_the_platforms_mass_gets_a_note(tmp_path, capsys):
+    # CASPR's SEGESTA weighs 0.125 kg: the default 1 kg payload is eight times that
+    segesta = str(Path(__file__).parent / "data" / "caspr" / "SEGESTA")
+    common = ["campaign", "--kind", "robot", "--robot", segesta, "--runs", "1", "--workers", "1",
+              "--duration", "0.2"]  # fmt: skip
+    assert main(common) == 0
+    note = "the campaign's payload (1 kg for the model) is 8 times the platform's mass (0.125 kg)"
+    assert note in capsys.readouterr().err
+    assert main([*common, "--payload", "0.2"]) == 0  # 1.6 times: no note
+    assert "payload" not in capsys.readouterr().err

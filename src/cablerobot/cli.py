@@ -382,6 +382,9 @@ def _anchor_note(summary):
 #: the campaign options that only the robot campaign (``--kind robot``) takes
 _ROBOT_CAMPAIGN_OPTIONS = ("robot", "crossing", "alpha", "alpha_distance", "slide_hand", "duration",
                            "payload", "load_error")  # fmt: skip
+#: a robot campaign's payload above this many times the platform's mass gets a note (the
+#: default 1 kg suits ICaSbot's 1.09 kg platform, not a platform of a few hundred grams)
+HEAVY_PAYLOAD = 2.0
 #: each campaign kind's default seed
 _CAMPAIGN_SEEDS = {"standard": 20261213, "hard": 20261214, "robot": 1}
 #: the law each campaign kind runs unless ``--law`` names another: the one its results were
@@ -439,6 +442,11 @@ def _cmd_campaign(args):
         raise ConfigError(f"--runs: needs at least one case, got {args.runs}")
     law = args.law or _CAMPAIGN_LAWS[args.kind]
     study = _campaign_study(args, law)
+    st = study.settings
+    if st is not None and st.payload > HEAVY_PAYLOAD * st.robot.mass:
+        print(f"cablerobot: note: the campaign's payload ({st.payload:g} kg for the model) is "
+              f"{st.payload / st.robot.mass:.3g} times the platform's mass "
+              f"({st.robot.mass:g} kg); --payload sets it", file=sys.stderr)  # fmt: skip
     seed = args.seed if args.seed is not None else _CAMPAIGN_SEEDS[args.kind]
     failures_dir = _out_dir(args.save_failures, ".") if args.save_failures else None
     cases = study.draw(args.runs, seed=seed)
