@@ -483,16 +483,15 @@ def _cmd_campaign(args):
     if failures_dir is not None:
         print(f"wrote         {len(s['failures'])} failure scenarios into {failures_dir}/")
     if args.out:
-        from dataclasses import asdict
+        from dataclasses import asdict, fields
 
         s.update(kind=args.kind, seed=seed, law=law, cases=[asdict(c) for c in cases],
                  per_case=rows)  # fmt: skip
-        if args.kind == "robot":
-            st = study.settings
-            s.update(robot=study.robot, crossing=st.crossing, alpha=st.alpha,
-                     alpha_distance=st.alpha_distance, slide_hand=st.slide_hand,
-                     duration=st.duration, payload=st.payload,
-                     load_error=st.load_error)  # fmt: skip
+        if st is not None:
+            # every RobotCampaign setting, by its field name (a field added there is recorded
+            # without a change here), the robot as its file or bundled name
+            s.update({f.name: getattr(st, f.name) for f in fields(st) if f.name != "robot"})
+            s.update(robot=study.robot)
         write_json(s, args.out)
     return 0
 
