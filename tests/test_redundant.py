@@ -125,14 +125,56 @@ def test_an_older_caspr_file_with_joint_type_and_no_q_initial_reads(tmp_path):
 
 def test_caspr_file_with_a_missing_cable_end_is_an_error(tmp_path):
     text = (DATA / "CoGiRo" / "CoGiRo_cables.xml").read_text()
-    cut = text.replace("<link>1</link>", "<link>0</link>", 1)
+    first_end = text.index("<attachment>", text.index("<attachment>") + 1)  # cable 1's link 1
+    cut = text[:first_end] + text[text.index("</attachment>", first_end) + len("</attachment>") :]
     (tmp_path / "Bad_cables.xml").write_text(cut)
     (tmp_path / "Bad_bodies.xml").write_text((DATA / "CoGiRo" / "CoGiRo_bodies.xml").read_text())
-    with pytest.raises(cr.ConfigError, match=r"Bad_cables.xml: cable 1 .*one on link 1"):
+    missing = r"Bad_cables.xml: cable 1 .*one on link 1, got links \['0'\]"
+    with pytest.raises(cr.ConfigError, match=missing):
         cr.load_robot(tmp_path / "Bad_cables.xml")
     (tmp_path / "Bad_bodies.xml").unlink()
     with pytest.raises(cr.ConfigError, match=r"needs Bad_bodies\.xml"):
         cr.load_robot(tmp_path / "Bad_cables.xml")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        # a spring cable (CASPR's cable_linear_spring) read as an ideal one would be another robot
+        (
+            "<cable_ideal ",
+            "<cable_linear_spring ",
+            r"cable 1 .*only cable_ideal cables are read, "
+            r"got <cable_linear_spring>",
+        ),
+        # a rotating pulley at the base (CASPR's base_rotating_pulley) moves the cable's exit
+        (
+            "<attachment>",
+            "<base_rotating_pulley>",
+            r"cable 1 .*only fixed attachments are read.*"
+            r"got <base_rotating_pulley>",
+        ),
+        # a second base point: a cable routed through a via point
+        (
+            "<link>1</link>",
+            "<link>0</link>",
+            r"cable 1 .*more than one attachment on link 0 "
+            r"\(via points are not read\)",
+        ),
+    ],
+)
+def test_caspr_cables_other_than_two_point_ideal_ones_are_refused(tmp_path, old, new, message):
+    text = (DATA / "CoGiRo" / "CoGiRo_cables.xml").read_text()
+    assert old in text
+    closing = {"<cable_ideal ": ("</cable_ideal>", "</cable_linear_spring>"),
+               "<attachment>": ("</attachment>", "</base_rotating_pulley>")}  # fmt: skip
+    bad = text.replace(old, new, 1)
+    if old in closing:
+        bad = bad.replace(*closing[old], 1)
+    (tmp_path / "Bad_cables.xml").write_text(bad)
+    (tmp_path / "Bad_bodies.xml").write_text((DATA / "CoGiRo" / "CoGiRo_bodies.xml").read_text())
+    with pytest.raises(cr.ConfigError, match=r"Bad_cables.xml: " + message):
+        cr.load_robot(tmp_path)
 
 
 # -- tension limits: bad input -------------------------------------------------------------

@@ -6,7 +6,10 @@ CASPR describes a single-link cable robot in two files: ``<name>_bodies.xml`` (o
 ``com_location``, and the inertia about the centre of mass) and ``<name>_cables.xml`` (for
 each ``cable_ideal`` its ``force_min`` / ``force_max`` and two attachments: on link 0, the base,
 in world coordinates, and on link 1, the platform, in the joint frame when
-``attachment_reference="joint"`` or in the centre-of-mass frame when ``"com"``).
+``attachment_reference="joint"`` or in the centre-of-mass frame when ``"com"``). A cable set
+holding anything else (a spring or variable-stiffness cable, a rotating pulley, a cable routed
+through via points) is refused with the element named: read as ideal two-point cables, those
+would be another robot.
 
 Mapping to cablerobot's conventions:
 
@@ -121,17 +124,29 @@ def _cables(root, where, cable_set):
     if not chosen:
         ids = [s.get("id") for s in sets]
         raise ConfigError(f"{where}: no cable_set {wanted!r} (the file has {ids})")
-    cables = chosen[0].findall("cable_ideal")
+    cables = [el for el in chosen[0] if isinstance(el.tag, str)]  # not comments
     if not cables:
         raise ConfigError(f"{where}: cable_set {wanted!r} has no cable_ideal")
     anchors, attach, lo, hi, refs = [], [], [], [], []
     for k, cab in enumerate(cables):
         label = f"{where}: cable {k + 1} ({cab.get('name', '')})"
+        if cab.tag != "cable_ideal":
+            # a spring or variable-stiffness cable read as an ideal one, or left out, would
+            # be another robot than the file's
+            raise ConfigError(f"{label}: only cable_ideal cables are read, got <{cab.tag}>")
         ends = {}
-        for att in cab.findall("attachments/attachment"):
+        for att in cab.findall("attachments/*"):
+            if att.tag != "attachment":
+                raise ConfigError(f"{label}: only fixed attachments are read (an anchor point on "
+                                  f"link 0, an attachment on link 1), got <{att.tag}>")  # fmt: skip
             link = att.find("link")
             if link is None or link.text is None or link.text.strip() not in {"0", "1"}:
                 raise ConfigError(f"{label}: attachment link must be 0 (base) or 1 (platform)")
+            if link.text.strip() in ends:
+                # a cable routed through via points: its length is not the one segment's
+                raise ConfigError(f"{label}: more than one attachment on link "
+                                  f"{link.text.strip()} (via points are not read); needs one "
+                                  f"on link 0 and one on link 1")  # fmt: skip
             ends[link.text.strip()] = _numbers(att.find("location"), f"{label}: location", 3)
         if set(ends) != {"0", "1"}:
             raise ConfigError(f"{label}: needs one attachment on link 0 and one on link 1, "
