@@ -184,3 +184,13 @@ def test_the_logged_torque_carries_the_drum_motion_of_the_run():
     expected = (robot.drum_radius * r.tensions[1:-1] + inertia_term
                 + robot.viscous_friction * r.omega[1:-1])  # fmt: skip
     assert np.abs(r.torques[1:-1] - expected).max() <= 0.01 * np.abs(inertia_term).max()
+
+
+def test_a_duration_not_a_whole_number_of_steps_runs_the_nearest_whole_number():
+    # 0.2 s at 0.7 ms is 285.7 steps: the run makes 286, and its time says so
+    sc = cr.load_scenario("sec31-qz50").with_changes(duration=0.2, dt=0.0007)
+    assert sc.n_steps == 286
+    res = cr.simulate(sc)
+    assert len(res.t) == 287
+    assert res.t[-1] == pytest.approx(286 * 0.0007, rel=1e-12)
+    assert res.summary["duration"] == pytest.approx(0.2002, rel=1e-9)

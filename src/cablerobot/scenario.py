@@ -47,7 +47,9 @@ class Scenario:
     start, goal : array_like, shape (6,)
         Initial pose (at rest) and set point ``X_f`` [m, rad].
     duration : float
-        Simulated time [s].
+        Simulated time [s]. A run makes ``round(duration / dt)`` steps, so a duration that is
+        not a whole number of steps ends up to ``dt / 2`` off it (the result's ``t`` and its
+        summary's ``duration`` give the time reached).
     regulator : LQRSettings or PDSettings
         The main set point's controller.
     dt : float
