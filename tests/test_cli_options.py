@@ -165,3 +165,19 @@ def test_every_option_of_every_command_is_exercised_here():
                 if f'"{opt}"' not in here and f'"{opt}"' not in elsewhere:
                     missing.append(f"{name} {opt}")
     assert not missing, f"options without a test: {missing}"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["campaign", "--runs", "1", "--seed", "-1"],
+        ["campaign", "--kind", "hard", "--runs", "1", "--seed", "-5"],
+        ["validate", "sec31-qz5", "--states", "1", "--seed", "-1"],
+    ],
+)
+def test_a_negative_seed_is_a_named_error_not_a_crash(argv, capsys):
+    # numpy refuses a negative seed; it reached the user as an internal error
+    assert main(argv) != 0
+    err = capsys.readouterr().err
+    assert "--seed: expected a non-negative integer, got -" in err
+    assert "internal error" not in err and "Traceback" not in err

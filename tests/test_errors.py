@@ -249,3 +249,15 @@ def test_the_public_api_is_typed():
             fn = member.fget if isinstance(member, property) else member
             if inspect.isfunction(fn):
                 check(fn, f"{cls.__name__}.{name}")
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, "one", True])
+def test_a_seed_numpy_refuses_names_the_seed(seed):
+    from cablerobot import campaign, campaign_hard, campaign_robot
+
+    for draw in (campaign.draw_cases, campaign_hard.draw_cases):
+        with pytest.raises(cr.ConfigError, match=r"^seed: expected a non-negative integer"):
+            draw(1, seed=seed)
+    settings = campaign_robot.RobotCampaign(cr.load_robot("icasbot"))
+    with pytest.raises(cr.ConfigError, match=r"^seed: expected a non-negative integer"):
+        campaign_robot.draw_cases(1, settings, seed=seed)

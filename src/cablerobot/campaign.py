@@ -25,6 +25,7 @@ from .regulator import LQRSettings
 from .robot_file import load_robot
 from .scenario import Scenario
 from .simulation import simulate
+from .validation import seeded_rng
 
 #: workspace box of the draws (z down, below the base) [m]
 BOX_XY = 0.15
@@ -121,7 +122,7 @@ def draw_cases(n, seed=20261213, base=None, radius=0.025, margin=0.03):
     Draws whose poses are not statically feasible are redrawn (with the same generator, so the
     set is reproducible).
     """
-    rng = np.random.default_rng(seed)
+    rng = seeded_rng(seed)
     base = base or base_scenario()
     RR = base.avoidance.safety_radius
     cases = []

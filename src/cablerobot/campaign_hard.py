@@ -40,6 +40,7 @@ from .obstacles import AvoidanceSettings, Obstacle
 from .regulator import LQRSettings
 from .scenario import Scenario
 from .simulation import simulate
+from .validation import seeded_rng
 
 BOX_XY = 0.15
 BOX_Z = (0.22, 0.6)
@@ -179,7 +180,7 @@ def draw_cases(n, seed=20261214, base=None, clear=END_CLEARANCE):
     Draws that cannot be set up (an infeasible start, an obstacle over an end) or whose ends
     keep less than ``clear`` from an obstacle are redrawn with the same generator.
     """
-    rng = np.random.default_rng(seed)
+    rng = seeded_rng(seed)
     base = base or base_scenario()
     robot = base.robot
     cases = []

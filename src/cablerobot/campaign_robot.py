@@ -38,6 +38,7 @@ from .campaign import ends_clear, run_chunked
 from .errors import CableRobotError, ConfigError, WrenchInfeasibleError
 from .obstacles import Obstacle
 from .robot import Robot
+from .validation import seeded_rng
 
 #: how far each case moves the end-effector from the home pose [m]
 MOVE = 0.3
@@ -191,7 +192,7 @@ def draw_cases(n, settings, seed=1):
         ``MAX_MISSES`` draws in a row gave no task (the robot's home pose too near every
         sphere drawn, or no move from it the robot can hold).
     """
-    rng = np.random.default_rng(seed)
+    rng = seeded_rng(seed)
     base = base_scenario(settings)  # the draw does not depend on the law
     cases, misses = [], 0
     while len(cases) < n:

@@ -17,6 +17,7 @@ import numpy as np
 from .compiled_cache import clear_after, clear_cache, is_cache_error
 from .errors import CableRobotError, ConfigError, SlackCableWarning
 from .output import csv_text, write_json, write_text
+from .validation import seeded_rng
 
 #: exit codes: 0 success, 1 a run whose verdict fails, 2 bad input, 3 an internal error
 EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 1, 2, 3
@@ -448,6 +449,8 @@ def _cmd_campaign(args):
               f"{st.payload / st.robot.mass:.3g} times the platform's mass "
               f"({st.robot.mass:g} kg); --payload sets it", file=sys.stderr)  # fmt: skip
     seed = args.seed if args.seed is not None else _CAMPAIGN_SEEDS[args.kind]
+    if seed < 0:
+        raise ConfigError(f"--seed: expected a non-negative integer, got {seed}")
     failures_dir = _out_dir(args.save_failures, ".") if args.save_failures else None
     cases = study.draw(args.runs, seed=seed)
     rows = study.run(cases, _engine(args))
@@ -526,7 +529,7 @@ def _cmd_validate(args):
         raise ConfigError(f"--states: needs at least one random state, got {args.states}")
     robot = sc.robot
     plant = mv.MujocoPlant(robot, sc.payload)  # one MuJoCo model serves every state
-    rng = np.random.default_rng(args.seed)
+    rng = seeded_rng(args.seed, "--seed")
     dq = dx = 0.0
     for _ in range(args.states):
         # random states around the start pose, random positive tensions

@@ -91,3 +91,14 @@ def _fmt(shape):
         + ("," if len(shape) == 1 else "")
         + ")"
     )
+
+
+def seeded_rng(seed, name="seed"):
+    """``numpy.random.default_rng(seed)``, with a seed numpy refuses (a negative integer, a
+    float, a string) reported as a :class:`~cablerobot.errors.ConfigError` naming ``name``."""
+    if isinstance(seed, bool):
+        raise ConfigError(f"{name}: expected a non-negative integer, got {seed!r}")
+    try:
+        return np.random.default_rng(seed)
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"{name}: expected a non-negative integer, got {seed!r}") from e
