@@ -22,6 +22,7 @@ import numpy as np
 from .errors import CableRobotError, ConfigError, WrenchInfeasibleError
 from .parallel import pmap
 from .simulation import simulate
+from .validation import seeded_rng
 from .verdict import R_E, Violation, check_constraints
 
 if TYPE_CHECKING:
@@ -225,7 +226,7 @@ def static_bound_near_goal(
     static torque there bounds its payload as :func:`static_goal_bound` does at the goal.
     Sampled on the sphere's surface (``directions`` points) and at its centre.
     """
-    rng = np.random.default_rng(seed)
+    rng = seeded_rng(seed)
     v = rng.normal(size=(directions, 3))
     v /= np.linalg.norm(v, axis=1, keepdims=True)
     best = static_goal_bound(scenario)
