@@ -7,7 +7,6 @@ arrays to the compiled functions. Any number of cables ``n`` is accepted by the 
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -16,37 +15,13 @@ from numpy.typing import ArrayLike
 from .core import dynamics, kinematics, motors
 from .core import tension_distribution as td
 from .core.model import Model
-from .core.rotation import euler_from_matrix, rotation_matrix
-from .errors import ConfigError, KinematicsWarning, PoseError, WrenchInfeasibleError
+from .errors import ConfigError, PoseError, WrenchInfeasibleError
+from .forward_kinematics import forward_kinematics
+from .pose import check_pose
 from .validation import as_array, as_float
 
-#: |θ| above this is treated as the Euler-rate singularity θ = ±π/2 [rad]
-PITCH_LIMIT = np.pi / 2 - 1e-3
-#: largest |ψ|, |φ| accepted in a pose [rad] (two turns)
-ANGLE_LIMIT = 4 * np.pi
 #: reciprocal condition number below which a Jacobian counts as singular
 SINGULAR_RCOND = 1e-9
-
-
-def check_pose(X: ArrayLike, name: str = "pose") -> np.ndarray:
-    """Return ``X`` as a finite (6,) pose away from the Euler-rate singularity.
-
-    Raises
-    ------
-    ConfigError
-        Wrong shape or non-finite entries.
-    PoseError
-        ``|θ| ≥ π/2 − 10⁻³``, where ``P`` (Eq. (1)) is singular.
-    """
-    X = as_array(X, name, (6,))
-    if np.any(np.abs(X[3:6]) > ANGLE_LIMIT):
-        raise ConfigError(
-            f"{name}: angles {X[3:6].tolist()} rad lie beyond ±{ANGLE_LIMIT:g} rad; a cable "
-            "robot's orientation is meant within a turn or two"
-        )
-    if abs(X[4]) >= PITCH_LIMIT:
-        raise PoseError(f"{name}: pitch θ = {X[4]:.4f} rad is at the Euler-rate singularity ±π/2")
-    return X
 
 
 @dataclass(frozen=True, eq=False)
@@ -272,85 +247,14 @@ class Robot:
         max_iter: int = 50,
         max_jump: float | None = None,
     ) -> np.ndarray:
-        """Pose from measured cable lengths, by Gauss–Newton on ``q(X) = q_meas``.
+        """Pose from measured cable lengths, by Gauss–Newton on ``q(X) = q_meas``, from
+        ``X_guess`` (default :attr:`home_pose`).
 
-        The angles returned are the canonical ones of the rotation found: ψ, φ in (−π, π],
-        θ in [−π/2, π/2]. Cable lengths may be shared by several poses (assembly modes); the
-        iteration finds the one its guess leads to, and a :class:`KinematicsWarning` says so
-        when that pose lies farther than ``max_jump`` from the guess.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,)
-            Measured cable lengths [m]; ``n ≥ 6``.
-        X_guess : array_like, shape (6,), optional
-            Starting pose; default :attr:`home_pose`.
-        tol : float
-            Stop when the length residual's norm is below this [m].
-        max_iter : int
-            Iteration limit.
-        max_jump : float, optional
-            Distance [m] from the guess beyond which the result is suspected to be another
-            branch; default a quarter of the anchors' bounding-box diagonal.
-
-        Returns
-        -------
-        ndarray, shape (6,)
-            The pose.
-
-        Raises
-        ------
-        PoseError
-            If fewer than six cables, or the iteration does not converge (lengths not reachable
-            from the guess, or a singular Jacobian on the way).
+        :func:`~cablerobot.forward_kinematics.forward_kinematics` for this robot: its
+        docstring gives the parameters, the canonical angles returned, the assembly-mode
+        warning and the errors.
         """
-        n = self.n_cables
-        q = as_array(q, "q", (n,), positive=True)
-        if n < 6:
-            raise PoseError(f"q: {n} cable lengths cannot fix the 6 DOF of the pose")
-        X = check_pose(self.home_pose if X_guess is None else X_guess, "X_guess").copy()
-        res = kinematics.cable_lengths(X, self.anchors, self.attachments) - q
-        guess = X.copy()
-        for _ in range(max_iter):
-            if np.linalg.norm(res) < tol:
-                return self._fk_result(X, guess, res, max_jump)
-            S = kinematics.jacobian(X, self.anchors, self.attachments)
-            step = np.linalg.lstsq(S, -res, rcond=None)[0]
-            lam = 1.0
-            while lam > 1e-6:
-                Xn = X + lam * step
-                if abs(Xn[4]) < PITCH_LIMIT:
-                    rn = kinematics.cable_lengths(Xn, self.anchors, self.attachments) - q
-                    if np.linalg.norm(rn) < np.linalg.norm(res):
-                        break
-                lam *= 0.5
-            else:
-                break
-            X, res = Xn, rn
-        if np.linalg.norm(res) < max(tol, 1e-9):
-            return self._fk_result(X, guess, res, max_jump)
-        raise PoseError(
-            "q: forward kinematics did not converge "
-            f"(length residual {np.linalg.norm(res):.3e} m); "
-            "the lengths may not be reachable, or the guess is too far"
-        )
-
-    def _fk_result(self, X, guess, res, max_jump):
-        """Canonical angles, and a warning when the pose lies far from the guess."""
-        out = X.copy()
-        out[3:6] = euler_from_matrix(rotation_matrix(X[3:6]))
-        jump = float(np.linalg.norm(out[:3] - guess[:3]))
-        if max_jump is None:
-            max_jump = 0.25 * float(np.linalg.norm(np.ptp(self.anchors, axis=0)))
-        if jump > max_jump:
-            warnings.warn(
-                f"forward kinematics: the pose found lies {jump:.3g} m from the guess (length "
-                f"residual {np.linalg.norm(res):.1e} m); these lengths may belong to another "
-                "assembly mode than the one meant: give a closer X_guess",
-                KinematicsWarning,
-                stacklevel=3,
-            )
-        return out
+        return forward_kinematics(self, q, X_guess, tol=tol, max_iter=max_iter, max_jump=max_jump)
 
     # -- dynamics ---------------------------------------------------------------------------
 

@@ -19,8 +19,9 @@ from .core.step import PLANT_MOTOR, PLANT_TENSION
 from .digital import DigitalSettings, HardwareSettings, SensorSettings
 from .errors import ConfigError, ControllerError, PoseError, WrenchInfeasibleError
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
+from .pose import check_pose
 from .regulator import LQRSettings, PDSettings
-from .robot import SINGULAR_RCOND, Robot, _rcond, check_pose, controllability
+from .robot import SINGULAR_RCOND, Robot, _rcond, controllability
 from .validation import as_float
 
 #: largest memory the logs of one run may take [bytes]

@@ -18,7 +18,8 @@ from scipy.optimize import linprog
 
 from .errors import CableRobotError, ConfigError
 from .parallel import pmap
-from .robot import SINGULAR_RCOND, _rcond, check_pose
+from .pose import check_pose
+from .robot import SINGULAR_RCOND, _rcond
 
 
 @dataclass(frozen=True)
