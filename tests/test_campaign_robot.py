@@ -274,3 +274,16 @@ def test_a_payload_many_times_the_platforms_mass_gets_a_note(tmp_path, capsys):
     assert note in capsys.readouterr().err
     assert main([*common, "--payload", "0.2"]) == 0  # 1.6 times: no note
     assert "payload" not in capsys.readouterr().err
+
+
+def test_the_robot_campaign_on_a_caspr_robot_no_preset_is_built_from():
+    # CASPR's CAROCA (8 cables, a 150 kg platform, an end-effector sphere of 0.27 m), read from
+    # its files: the draws fit it and the barrier filter keeps every clearance
+    caroca = cr.load_robot(Path(__file__).parent / "data" / "caspr" / "CAROCA")
+    settings = crb.RobotCampaign(caroca)
+    cases = crb.draw_cases(4, settings, seed=1)
+    rows = crb.run_campaign(cases, settings, "cbf", n_workers=1)
+    s = crb.summarize_campaign(rows)
+    assert s["statuses"] == {"ok": 4}
+    assert s["collisions"] == 0
+    assert all(r["min_ee_clearance"] > 0 and r["min_cable_clearance"] > 0 for r in rows)

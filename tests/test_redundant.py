@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import cablerobot as cr
-from cablerobot.caspr_file import caspr_rotation, pose_from_caspr
+from cablerobot.caspr_file import caspr_rotation, load_caspr, pose_from_caspr
 from cablerobot.core.rotation import rotation_matrix
 from cablerobot.robot import Robot
 
@@ -175,6 +175,24 @@ def test_caspr_cables_other_than_two_point_ideal_ones_are_refused(tmp_path, old,
     (tmp_path / "Bad_bodies.xml").write_text((DATA / "CoGiRo" / "CoGiRo_bodies.xml").read_text())
     with pytest.raises(cr.ConfigError, match=r"Bad_cables.xml: " + message):
         cr.load_robot(tmp_path)
+
+
+def test_a_caspr_robot_no_preset_is_built_from_reads_and_holds_its_platform():
+    caroca = cr.load_robot(DATA / "CAROCA")  # its default cable set, "original"
+    assert caroca.n_cables == 8 and caroca.mass == 150.0
+    np.testing.assert_array_equal(caroca.home_pose, [0, 0, 1, 0, 0, 0])  # q_initial, com at 0
+    # hand-checked at rest: the cables' vertical pulls carry the weight, the horizontal cancel
+    T = caroca.static_tensions(caroca.home_pose)
+    unit = caroca.anchors - caroca.home_pose[:3] - caroca.attachments  # level platform: R = I
+    unit /= np.linalg.norm(unit, axis=1, keepdims=True)
+    np.testing.assert_allclose(unit.T @ T, [0, 0, 150.0 * 9.81], rtol=1e-12, atol=1e-9)
+    assert np.all(T > 0) and np.all(T <= caroca.t_max)
+    gazebo = load_caspr(DATA / "CAROCA", cable_set="gazebo_sim")
+    assert gazebo.n_cables == 8 and np.abs(gazebo.anchors).max() == 3.5
+    # the third set winds over rotating pulleys, whose exit point moves: refused, named
+    with pytest.raises(cr.ConfigError, match=r"cable 1 \(1\): only fixed attachments are "
+                       r"read .*got <base_rotating_pulley>"):  # fmt: skip
+        load_caspr(DATA / "CAROCA", cable_set="with_rotating_pulleys")
 
 
 # -- tension limits: bad input -------------------------------------------------------------
