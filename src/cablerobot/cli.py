@@ -1,7 +1,10 @@
-"""The ``cablerobot`` command line.
+"""The ``cablerobot`` command line: its entry point :func:`main` and the smaller commands.
 
 ``cablerobot scenarios`` lists the bundled scenarios; ``cablerobot simulate NAME`` runs one
-and writes ``results.csv``, ``summary.json`` and figures.
+and writes ``results.csv``, ``summary.json`` and figures. The arguments of every command are
+in :mod:`cablerobot.cli_parser`; the campaign command in :mod:`cablerobot.cli_campaign`, the
+workspace and DLCC commands in :mod:`cablerobot.cli_capacity`; what a command opens (output
+folders, engines), and :func:`main` closes, in :mod:`cablerobot.cli_resources`.
 """
 
 import os
