@@ -43,8 +43,8 @@ def _holds(sc, payload):
     try:
         T = robot.inverse_dynamics(sc.goal, np.zeros(6), np.zeros(6), payload,
                                    sc.distribution_method())  # fmt: skip
-    except cr.PoseError:
-        return False
+    except cr.WrenchInfeasibleError:  # no tensions within the limits hold it (a singular
+        return False  # goal raises its own PoseError, which this oracle must not hide)
     inside = np.all(T <= robot.t_max) and np.all(T >= robot.t_min)
     return bool(inside and np.all(robot.drum_radius * np.abs(T) <= robot.stall_torque))
 
