@@ -53,6 +53,8 @@ def _spec(tmp_path, duration=0.3, n=2, name="s.toml"):
         ('base = "sec31-qz50"\n[random]\nn = 2\npayload = {uniform = [1, 0]}\n', "hi < lo"),
         ('base = "sec31-qz50"\n[random]\nn = 2\npayload = {gauss = [1, 0]}\n', "unknown draw"),
         ('[grid]\npayload = [1.0]\n', "base:"),
+        ('base = "sec31-qz5O"\n[grid]\npayload = [1.0]\n', "base: 'sec31-qz5O' is neither"),
+        ('base = "no/such.toml"\n[grid]\npayload = [1.0]\n', "such.toml not found"),
         ('base = "sec31-qz50"\nextra = 1\n[grid]\npayload = [1.0]\n', "unknown field(s) 'extra'"),
     ],
 )  # fmt: skip
