@@ -153,6 +153,11 @@ def test_bad_arguments_to_model_functions():
         robot.forward_dynamics(robot.home_pose, np.zeros(6), [np.nan] * 6)
     with pytest.raises(cr.ConfigError, match="payload: must be non-negative"):
         robot.static_tensions(robot.home_pose, payload=-1)
+    # a NaN speed gave NaN bounds, silently
+    with pytest.raises(cr.ConfigError, match="omega: contains a non-finite value"):
+        robot.torque_envelope([np.nan] * 6)
+    with pytest.raises(cr.ConfigError, match=r"omega: expected drum speeds of shape \(\.\.\., 6\)"):
+        robot.torque_envelope([1.0, 2.0])
 
 
 @pytest.mark.parametrize(

@@ -393,8 +393,19 @@ class Robot:
         return T, tau
 
     def torque_envelope(self, omega: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper motor torque bounds at drum speeds ``omega`` [rad/s], each (…, n)."""
+        """Lower and upper motor torque bounds at drum speeds ``omega`` [rad/s], each (…, n).
+
+        Raises
+        ------
+        ConfigError
+            ``omega`` not of shape (…, n), or not finite (a bound of a NaN speed is NaN).
+        """
         omega = np.asarray(omega, dtype=float)
+        if omega.shape[-1:] != (self.n_cables,):
+            raise ConfigError(f"omega: expected drum speeds of shape (..., {self.n_cables}), "
+                              f"got shape {omega.shape}")  # fmt: skip
+        if not np.all(np.isfinite(omega)):
+            raise ConfigError("omega: contains a non-finite value (NaN or inf)")
         return motors.torque_envelope(omega, self.stall_torque, self.no_load_speed)
 
 
