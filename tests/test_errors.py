@@ -266,3 +266,12 @@ def test_a_seed_numpy_refuses_names_the_seed(seed):
     settings = campaign_robot.RobotCampaign(cr.load_robot("icasbot"))
     with pytest.raises(cr.ConfigError, match=r"^seed: expected a non-negative integer"):
         campaign_robot.draw_cases(1, settings, seed=seed)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [({"avoidance": "off"}, "avoidance"),
+                                              ({"warn": 0}, "warn")])  # fmt: skip
+def test_a_switch_of_simulate_that_is_not_a_bool_is_refused(kwargs, name):
+    # "off" is a true string: it ran the avoidance it was meant to turn off
+    sc = cr.load_scenario("sec32-ee-o1")
+    with pytest.raises(cr.ConfigError, match=rf"^{name}: expected True or False, got"):
+        cr.simulate(sc, **kwargs)

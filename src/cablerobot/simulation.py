@@ -18,7 +18,7 @@ from .compiled_cache import recovering
 from .core import integrator
 from .core.digital_loop import run_digital_loop
 from .core.logs import Logs
-from .errors import SimulationError, SlackCableWarning
+from .errors import ConfigError, SimulationError, SlackCableWarning
 from .verdict import run_verdict, torque_share
 
 if TYPE_CHECKING:
@@ -211,6 +211,10 @@ def simulate(
     -------
     Result
     """
+    for name, flag in (("avoidance", avoidance), ("warn", warn)):
+        if not isinstance(flag, bool | np.bool_):
+            # a string such as "off" is true: it would run the avoidance it meant to turn off
+            raise ConfigError(f"{name}: expected True or False, got {flag!r}")
     sc = scenario
     if payload is not None:
         known = sc.assumed_payload == sc.payload
