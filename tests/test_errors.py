@@ -275,3 +275,10 @@ def test_a_switch_of_simulate_that_is_not_a_bool_is_refused(kwargs, name):
     sc = cr.load_scenario("sec32-ee-o1")
     with pytest.raises(cr.ConfigError, match=rf"^{name}: expected True or False, got"):
         cr.simulate(sc, **kwargs)
+
+
+def test_a_grid_orientation_at_the_pitch_singularity_names_the_orientation():
+    from cablerobot.workspace import grid_poses
+
+    with pytest.raises(cr.PoseError, match=r"^orientation: pitch θ = 1.5708 rad"):
+        grid_poses(cr.load_robot("icasbot"), [0.0], [0.0], [0.3], orientation=(0, 1.5708, 0))

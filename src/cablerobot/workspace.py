@@ -74,6 +74,7 @@ def grid_poses(robot, x, y, z, orientation=(0.0, 0.0, 0.0)):
     o = np.asarray(orientation, float)
     if o.shape != (3,) or not np.all(np.isfinite(o)):
         raise ConfigError(f"orientation: expected three finite angles [rad], got {orientation!r}")
+    check_pose(np.r_[0.0, 0.0, 0.0, o], "orientation")  # the pitch, before every pose fails on it
     axes = [np.asarray(a, float).ravel() for a in (x, y, z)]
     for name, a in zip("xyz", axes, strict=True):
         if a.size == 0 or not np.all(np.isfinite(a)):
