@@ -160,6 +160,10 @@ def test_periods_must_fit_the_step(tmp_path):
     bad.write_text(text.replace("dt = 0.001", "dt = 0.0007"))
     with pytest.raises(cr.ConfigError, match=r"bad.toml: .*period: .* whole multiple of dt"):
         cr.load_scenario(bad)
+    bad.write_text(text.replace("outer_period = 0.1 ", "outer_period = 0.105 "))
+    with pytest.raises(cr.ConfigError, match=r"bad.toml: digital.outer_period: 0.105 s must be a "
+                       r"whole multiple of inner_period = 0.01 s"):  # fmt: skip
+        cr.load_scenario(bad)
     bad.write_text(text.replace("[digital]", "[digital]\nouter_periodd = 0.1"))
     with pytest.raises(cr.ConfigError, match="outer_periodd"):
         cr.load_scenario(bad)

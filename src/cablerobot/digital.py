@@ -17,11 +17,12 @@ from .errors import ConfigError
 from .validation import as_array, as_float
 
 
-def _steps(period, dt, name):
-    """Whole number of steps of ``dt`` in ``period`` [s], or a ConfigError naming ``name``."""
+def _steps(period, dt, name, step_name="dt"):
+    """Whole number of steps of ``dt`` in ``period`` [s], or a ConfigError naming ``name``
+    (and the step as ``step_name``)."""
     ratio = period / dt
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-        raise ConfigError(f"{name}: {period} s must be a whole multiple of dt = {dt} s")
+        raise ConfigError(f"{name}: {period} s must be a whole multiple of {step_name} = {dt} s")
     return round(ratio)
 
 
@@ -59,7 +60,7 @@ class DigitalSettings:
                 f"inner_period: {self.inner_period} s is longer than outer_period "
                 f"{self.outer_period} s"
             )
-        _steps(self.outer_period, self.inner_period, "outer_period (in inner periods)")
+        _steps(self.outer_period, self.inner_period, "outer_period", "inner_period")
 
     def settling_time(self):
         """Designed 2 % settling time of the inner loop [s]: ``5.83/ω_i`` of the critically
