@@ -20,7 +20,7 @@ import numpy as np
 
 from .errors import CableRobotError, ConfigError
 from .output import csv_text, write_json, write_text
-from .sweep_spec import FIELDS, SweepSpec, apply
+from .sweep_spec import FIELDS, SweepSpec, apply, base_source
 
 CHECKPOINT = "sweep.checkpoint.csv"
 SPEC_RECORD = "sweep.spec.json"
@@ -154,15 +154,9 @@ class _Progress:
 
 def base_scenario(spec: SweepSpec):
     """The spec's base scenario: a bundled name, or a file relative to the spec's folder."""
-    from .presets import names
     from .scenario_file import load_scenario
 
-    if spec.base in names("scenarios"):
-        return load_scenario(spec.base)
-    path = Path(spec.base)
-    if not path.is_absolute():
-        path = spec.path.parent / path
-    return load_scenario(path)
+    return load_scenario(base_source(spec.base, spec.path))
 
 
 def run_sweep(spec: SweepSpec, out, engine=None, resume=False, progress=True) -> list[dict]:

@@ -151,18 +151,20 @@ def _draw(rng, field, rule, where):
     return _value(field, x.tolist() if np.ndim(x) else float(x), where)
 
 
-def _check_base(base, path):
-    """Refuse, naming the spec and its ``base``, a base that is neither a bundled scenario nor
-    a file (relative to the spec's folder), before any run is set up."""
+def base_source(base, spec_path):
+    """Where a spec's ``base`` scenario comes from: the bundled name itself, or the file it
+    names (relative to the spec's folder ``spec_path.parent`` unless absolute); a
+    ConfigError naming the spec and its ``base`` where it is neither."""
     from .presets import names
 
     bundled = names("scenarios")
     if base in bundled:
-        return
-    file = Path(base) if Path(base).is_absolute() else path.parent / base
+        return base
+    file = Path(base) if Path(base).is_absolute() else Path(spec_path).parent / base
     if not file.is_file():
-        raise ConfigError(f"{path}: base: {base!r} is neither a bundled scenario "
+        raise ConfigError(f"{spec_path}: base: {base!r} is neither a bundled scenario "
                           f"({', '.join(bundled)}) nor a file ({file} not found)")  # fmt: skip
+    return file
 
 
 def load_spec(path) -> SweepSpec:
@@ -180,7 +182,7 @@ def load_spec(path) -> SweepSpec:
     _check_keys(data, ("base", "metrics", "grid", "random"), f)
     if not isinstance(data.get("base"), str) or not data["base"]:
         raise ConfigError(f"{f}: base: the scenario to vary (a bundled name or a file)")
-    _check_base(data["base"], path)
+    base_source(data["base"], path)  # before any run is set up
     metrics = data.get("metrics", ["final_position_error_norm", "peak_torque_share",
                                    "verdict_ok"])  # fmt: skip
     if not isinstance(metrics, list) or not metrics or not all(isinstance(m, str) for m in metrics):
