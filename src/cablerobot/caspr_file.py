@@ -124,7 +124,7 @@ def _cables(root, where, cable_set):
     if not chosen:
         ids = [s.get("id") for s in sets]
         raise ConfigError(f"{where}: no cable_set {wanted!r} (the file has {ids})")
-    cables = [el for el in chosen[0] if isinstance(el.tag, str)]  # not comments
+    cables = list(chosen[0])  # every element of the set (ElementTree drops the comments)
     if not cables:
         raise ConfigError(f"{where}: cable_set {wanted!r} has no cable_ideal")
     anchors, attach, lo, hi, refs = [], [], [], [], []
