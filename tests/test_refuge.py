@@ -1,6 +1,7 @@
 """Refuges of the barrier filter (core.refuge): the sweep geometry and the choice of target."""
 
 import dataclasses
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -19,16 +20,28 @@ point = st.tuples(coord, coord, coord)
 def _oracle(p0, p1, q0, q1):
     """Segment–segment distance from its two kinds of minimiser: the lines' common
     perpendicular where both its feet lie inside, else an end of one segment against the
-    other (point–segment distances, ``core.scene``)."""
-    p0, p1, q0, q1 = map(np.asarray, (p0, p1, q0, q1))
-    ends = [scene.segment_distance(q0, q1, p0), scene.segment_distance(q0, q1, p1),
-            scene.segment_distance(p0, p1, q0), scene.segment_distance(p0, p1, q1)]  # fmt: skip
-    d1, d2 = p1 - p0, q1 - q0
-    A = np.array([[d1 @ d1, -d1 @ d2], [-d1 @ d2, d2 @ d2]])
-    if np.linalg.cond(A) < 1e8:
-        s, t = np.linalg.solve(A, [-(p0 - q0) @ d1, (p0 - q0) @ d2])
+    other (point–segment distances, ``core.scene``). The common perpendicular is solved in
+    exact rational arithmetic on the given floats: solved in floating point and skipped where
+    ill-conditioned, it missed the minimiser of a segment 8e-8 long (the code was right)."""
+    ends = [scene.segment_distance(np.asarray(q0), np.asarray(q1), np.asarray(p0)),
+            scene.segment_distance(np.asarray(q0), np.asarray(q1), np.asarray(p1)),
+            scene.segment_distance(np.asarray(p0), np.asarray(p1), np.asarray(q0)),
+            scene.segment_distance(np.asarray(p0), np.asarray(p1), np.asarray(q1))]  # fmt: skip
+    P0, P1, Q0, Q1 = ([Fraction(x) for x in v] for v in (p0, p1, q0, q1))
+    d1 = [b - a for a, b in zip(P0, P1, strict=True)]
+    d2 = [b - a for a, b in zip(Q0, Q1, strict=True)]
+    r = [a - b for a, b in zip(P0, Q0, strict=True)]
+
+    def dot(u, v):
+        return sum(x * y for x, y in zip(u, v, strict=True))
+
+    a, b, c, d, e = dot(d1, d1), dot(d1, d2), dot(d2, d2), dot(d1, r), dot(d2, r)
+    den = a * c - b * b  # zero only for parallel (or point) segments: then an end is a minimiser
+    if den != 0:
+        s, t = (b * e - c * d) / den, (a * e - b * d) / den
         if 0 <= s <= 1 and 0 <= t <= 1:
-            ends.append(np.linalg.norm(p0 + s * d1 - q0 - t * d2))
+            gap = [r[k] + s * d1[k] - t * d2[k] for k in range(3)]
+            ends.append(float(dot(gap, gap)) ** 0.5)
     return min(ends)
 
 
@@ -36,6 +49,8 @@ def _oracle(p0, p1, q0, q1):
 @given(point, point, point, point)
 # nearly parallel, sharing an end: a point picked along the overlap was 6e-8 off
 @example((0.0, 0.0, 0.0), (0.0, 2.0**-24, 1.0), (0.0, 2.0**-24, 0.0), (0.0, 2.0**-24, 1.0))
+# a segment 8e-8 long by the end of another: the minimiser lies inside both (3.44e-8)
+@example((0.0, 0.0, -1.0), (1.0, 0.0, 0.0), (1.0, 0.0, -(2.0**-24)), (1.0, 2.0**-24, 0.0))
 def test_the_segment_distance_is_the_least_of_its_candidates(p0, p1, q0, q1):
     d = refuge.segment_segment_distance(p0, p1, q0, q1)
     assert abs(d - _oracle(p0, p1, q0, q1)) <= 1e-9
