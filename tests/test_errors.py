@@ -282,3 +282,14 @@ def test_a_grid_orientation_at_the_pitch_singularity_names_the_orientation():
 
     with pytest.raises(cr.PoseError, match=r"^orientation: pitch θ = 1.5708 rad"):
         grid_poses(cr.load_robot("icasbot"), [0.0], [0.0], [0.3], orientation=(0, 1.5708, 0))
+
+
+def test_an_unknown_field_of_with_changes_names_it_and_the_nearest():
+    sc = cr.load_scenario("sec31-qz5")
+    with pytest.raises(cr.ConfigError, match=r"^Scenario.with_changes: unknown field\(s\) "
+                       r"'paylod' \(did you mean 'payload'\?\)"):  # fmt: skip
+        sc.with_changes(paylod=2.0)
+    with pytest.raises(cr.ConfigError, match=r"^Robot.with_changes: unknown field\(s\) 'mas' "
+                       r"\(did you mean 'mass'\?\), 'colour'$"):  # fmt: skip
+        sc.robot.with_changes(mas=2.0, colour="red")
+    assert sc.with_changes(payload=2.0).payload == 2.0  # a known field still replaces

@@ -7,7 +7,7 @@ arrays to the compiled functions. Any number of cables ``n`` is accepted by the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -18,7 +18,7 @@ from .core.model import Model
 from .errors import ConfigError, PoseError, WrenchInfeasibleError
 from .forward_kinematics import forward_kinematics
 from .pose import check_pose
-from .validation import as_array, as_float
+from .validation import as_array, as_float, replaced
 
 #: reciprocal condition number below which a Jacobian counts as singular
 SINGULAR_RCOND = 1e-9
@@ -168,8 +168,9 @@ class Robot:
         return self.anchors.shape[0]
 
     def with_changes(self, **changes) -> Robot:
-        """A copy with some fields replaced (checked again)."""
-        return replace(self, **changes)
+        """A copy with some fields replaced (checked again); an unknown field is a
+        :class:`~cablerobot.errors.ConfigError` naming it and the nearest known one."""
+        return replaced(self, changes)
 
     def model(self, payload: float = 0.0, mass: float | None = None) -> Model:
         """The core's :class:`~cablerobot.core.model.Model` of this robot.

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -22,7 +22,7 @@ from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
 from .pose import check_pose
 from .regulator import LQRSettings, PDSettings
 from .robot import SINGULAR_RCOND, Robot, _rcond, controllability
-from .validation import as_float
+from .validation import as_float, replaced
 
 #: largest memory the logs of one run may take [bytes]
 MAX_LOG_BYTES = 4 * 2**30
@@ -344,8 +344,9 @@ class Scenario:
         )
 
     def with_changes(self, **changes) -> Scenario:
-        """A copy with some fields replaced (checked again)."""
-        return replace(self, **changes)
+        """A copy with some fields replaced (checked again); an unknown field is a
+        :class:`~cablerobot.errors.ConfigError` naming it and the nearest known one."""
+        return replaced(self, changes)
 
 
 class CoreInputs(NamedTuple):

@@ -36,7 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ConfigError
-from .tomlfields import _with_hints, read_toml
+from .tomlfields import read_toml
+from .validation import with_hints
 
 #: field → shape of one value (() a number)
 FIELDS = {
@@ -115,7 +116,7 @@ def _value(field, v, where):
 def _check_keys(table, known, where):
     unknown = sorted(set(table) - set(known))
     if unknown:
-        raise ConfigError(f"{where}: unknown field(s) {_with_hints(unknown, known)}")
+        raise ConfigError(f"{where}: unknown field(s) {with_hints(unknown, known)}")
 
 
 def _draw(rng, field, rule, where):
@@ -124,7 +125,7 @@ def _draw(rng, field, rule, where):
                           f"[mean, std]}}, {{integers = [lo, hi]}}; got {rule!r}")  # fmt: skip
     ((kind, args),) = rule.items()
     if kind not in DRAWS:
-        raise ConfigError(f"{where}: unknown draw {_with_hints([kind], DRAWS)}")
+        raise ConfigError(f"{where}: unknown draw {with_hints([kind], DRAWS)}")
     if not isinstance(args, list) or len(args) != 2:
         raise ConfigError(f"{where}.{kind}: expected [a, b], got {args!r}")
     shape = FIELDS[field]

@@ -10,6 +10,7 @@ import tomllib
 from pathlib import Path
 
 from .errors import ConfigError
+from .validation import with_hints
 
 _MISSING = object()
 
@@ -111,7 +112,7 @@ class Table:
         unknown = sorted(set(self.data) - set(keys))
         if unknown:
             raise ConfigError(
-                f"{self.where}: unknown field(s) {_with_hints(unknown, keys)}; "
+                f"{self.where}: unknown field(s) {with_hints(unknown, keys)}; "
                 f"expected some of {', '.join(keys)}"
             )
 
@@ -128,13 +129,4 @@ class Table:
         """Raise :class:`ConfigError` if the table holds keys nobody read."""
         unknown = sorted(set(self.data) - self.used)
         if unknown:
-            raise ConfigError(f"{self.where}: unknown field(s) {_with_hints(unknown, self.used)}")
-
-
-def _with_hints(unknown, known):
-    """``'mas' (did you mean 'mass'?), 'x'``: each unknown key with its nearest known one."""
-    out = []
-    for key in unknown:
-        near = difflib.get_close_matches(key, sorted(known), 1)
-        out.append(f"{key!r}" + (f" (did you mean {near[0]!r}?)" if near else ""))
-    return ", ".join(out)
+            raise ConfigError(f"{self.where}: unknown field(s) {with_hints(unknown, self.used)}")

@@ -4,6 +4,9 @@ Each check raises :class:`~cablerobot.errors.ConfigError` (a ``ValueError``) who
 starts with the field's name, so a user can find the offending entry.
 """
 
+import dataclasses
+import difflib
+
 import numpy as np
 
 from .errors import ConfigError
@@ -102,3 +105,24 @@ def seeded_rng(seed, name="seed"):
         return np.random.default_rng(seed)
     except (TypeError, ValueError) as e:
         raise ConfigError(f"{name}: expected a non-negative integer, got {seed!r}") from e
+
+
+def with_hints(unknown, known):
+    """``'mas' (did you mean 'mass'?), 'x'``: each unknown key with its nearest known one."""
+    out = []
+    for key in unknown:
+        near = difflib.get_close_matches(key, sorted(known), 1)
+        out.append(f"{key!r}" + (f" (did you mean {near[0]!r}?)" if near else ""))
+    return ", ".join(out)
+
+
+def replaced(obj, changes):
+    """``dataclasses.replace(obj, **changes)`` (the copy checks itself again), with an unknown
+    field refused as a :class:`~cablerobot.errors.ConfigError` that names it and the nearest
+    known one, instead of ``replace``'s ``TypeError``."""
+    known = [f.name for f in dataclasses.fields(obj) if f.init]
+    unknown = [k for k in changes if k not in known]
+    if unknown:
+        raise ConfigError(f"{type(obj).__name__}.with_changes: unknown field(s) "
+                          f"{with_hints(unknown, known)}")  # fmt: skip
+    return dataclasses.replace(obj, **changes)
