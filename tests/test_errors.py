@@ -293,3 +293,13 @@ def test_an_unknown_field_of_with_changes_names_it_and_the_nearest():
                        r"\(did you mean 'mass'\?\), 'colour'$"):  # fmt: skip
         sc.robot.with_changes(mas=2.0, colour="red")
     assert sc.with_changes(payload=2.0).payload == 2.0  # a known field still replaces
+
+
+@pytest.mark.parametrize(
+    ("load", "what"), [(cr.load_robot, "robot"), (cr.load_scenario, "scenario")]
+)
+def test_a_name_that_is_neither_a_string_nor_a_path_is_named(load, what):
+    # load_robot(5) raised pathlib's TypeError; load_scenario(None) looked for a file "None"
+    for bad in (5, None):
+        with pytest.raises(cr.ConfigError, match=rf"^{what}: expected a bundled name or a path"):
+            load(bad)

@@ -37,7 +37,7 @@ import numpy as np
 
 from .caspr_file import is_caspr, load_caspr
 from .errors import ConfigError
-from .presets import resolve
+from .presets import check_name_or_path, resolve
 from .robot import Robot
 from .tomlfields import Table, read_toml
 from .validation import as_array, as_float, per_item
@@ -55,6 +55,7 @@ def load_robot(name_or_path: str | os.PathLike) -> Robot:
         Unknown name, unreadable file, missing or unknown field, bad value; the message
         names the file and the field.
     """
+    check_name_or_path(name_or_path, "robot")  # before the CASPR test reads it as a path
     if is_caspr(name_or_path):
         return load_caspr(name_or_path)
     path = resolve(name_or_path, "robots")
