@@ -23,10 +23,9 @@ def _oracle(p0, p1, q0, q1):
     other (point–segment distances, ``core.scene``). The common perpendicular is solved in
     exact rational arithmetic on the given floats: solved in floating point and skipped where
     ill-conditioned, it missed the minimiser of a segment 8e-8 long (the code was right)."""
-    ends = [scene.segment_distance(np.asarray(q0), np.asarray(q1), np.asarray(p0)),
-            scene.segment_distance(np.asarray(q0), np.asarray(q1), np.asarray(p1)),
-            scene.segment_distance(np.asarray(p0), np.asarray(p1), np.asarray(q0)),
-            scene.segment_distance(np.asarray(p0), np.asarray(p1), np.asarray(q1))]  # fmt: skip
+    a0, a1, b0, b1 = map(np.asarray, (p0, p1, q0, q1))
+    ends = [scene.segment_distance(b0, b1, a0), scene.segment_distance(b0, b1, a1),
+            scene.segment_distance(a0, a1, b0), scene.segment_distance(a0, a1, b1)]  # fmt: skip
     P0, P1, Q0, Q1 = ([Fraction(x) for x in v] for v in (p0, p1, q0, q1))
     d1 = [b - a for a, b in zip(P0, P1, strict=True)]
     d2 = [b - a for a, b in zip(Q0, Q1, strict=True)]

@@ -8,6 +8,7 @@ from typing import NamedTuple
 from .cli_resources import checked_out_file, open_engine, open_out_dir
 from .errors import ConfigError
 from .output import write_json, write_text
+from .validation import seeded_rng
 
 
 def _anchor_note(summary):
@@ -85,8 +86,7 @@ def cmd_campaign(args):
               f"{st.payload / st.robot.mass:.3g} times the platform's mass "
               f"({st.robot.mass:g} kg); --payload sets it", file=sys.stderr)  # fmt: skip
     seed = args.seed if args.seed is not None else _CAMPAIGN_SEEDS[args.kind]
-    if seed < 0:
-        raise ConfigError(f"--seed: expected a non-negative integer, got {seed}")
+    seeded_rng(seed, "--seed")  # a seed the draws would refuse, named as the option
     failures_dir = open_out_dir(args.save_failures, ".") if args.save_failures else None
     cases = study.draw(args.runs, seed=seed)
     rows = study.run(cases, open_engine(args))
