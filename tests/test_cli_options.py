@@ -94,6 +94,17 @@ def test_workspace_grid_box_orientation_payload_workers(tmp_path, capsys):
     assert "payload 0.5 kg" in capsys.readouterr().out
 
 
+def test_workspace_one_point_per_axis_is_the_box_middle(tmp_path):
+    out = tmp_path / "w"
+    code = main(["workspace", "icasbot", "--grid", "1", "1", "2", "--box", "-0.2", "0.1",
+                 "0.0", "0.1", "0.3", "0.4", "--workers", "1", "--out", str(out)])  # fmt: skip
+    assert code == 0
+    rows = np.genfromtxt(out / "workspace.csv", delimiter=",", names=True)
+    np.testing.assert_allclose(rows["x"], -0.05)
+    np.testing.assert_allclose(rows["y"], 0.05)
+    np.testing.assert_allclose(sorted(rows["z"]), [0.3, 0.4])
+
+
 def test_workspace_dlcc_map_move_resolution_ceiling(short, tmp_path, capsys):
     def dlcc_of(move, resolution):
         out = tmp_path / f"m{move}-{resolution}"

@@ -56,6 +56,10 @@ def test_bundled_files_load():
             lambda d: d["end_effector"].update(inertia=[[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]),
             "inertia: must be symmetric",
         ),
+        (
+            lambda d: d["end_effector"].update(inertia=[[1, 0, 0], [0, 1, 0], [0, 0, 2.01]]),
+            r"inertia: principal moments .* break the triangle inequality",
+        ),
         (lambda d: d["drums"].update(radius=[0.015] * 5), r"drums\.radius: expected shape \(6,\)"),
         (lambda d: d["motors"].update(stall_torque="big"), r"motors\.stall_torque"),
         (lambda d: d.update(gravity=[0, 0, math.inf]), r"gravity: .*non-finite"),
@@ -64,6 +68,15 @@ def test_bundled_files_load():
 def test_bad_robot_fields_are_named(edit, match):
     with pytest.raises(cr.ConfigError, match=match):
         robot_with(edit)
+
+
+def test_a_flat_plate_inertia_is_on_the_triangle_bound_and_accepted():
+    # I_zz = I_xx + I_yy exactly (ICaSbot's plate too), rotated so that eigvalsh rounds
+    c, s = np.cos(0.3), np.sin(0.3)
+    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    inertia = Rz @ np.diag([0.7, 1.3, 2.0]) @ Rz.T
+    robot = robot_with(lambda d: d["end_effector"].update(inertia=inertia.tolist()))
+    assert np.allclose(np.linalg.eigvalsh(robot.inertia), [0.7, 1.3, 2.0])
 
 
 def test_coincident_anchors_make_a_singular_jacobian():

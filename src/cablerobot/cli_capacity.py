@@ -36,7 +36,9 @@ def cmd_workspace(args):
     nx, ny, nz = args.grid
     if min(args.grid) < 1:
         raise ConfigError(f"--grid: needs at least one point per axis, got {args.grid}")
-    axes = [np.linspace(a, b, k) for a, b, k in zip(lo, hi, (nx, ny, nz), strict=True)]
+    # one point on an axis is the box's middle there (linspace would give its min)
+    axes = [np.linspace(a, b, k) if k > 1 else np.array([0.5 * (a + b)])
+            for a, b, k in zip(lo, hi, (nx, ny, nz), strict=True)]  # fmt: skip
     poses = grid_poses(robot, *axes, orientation=args.orientation)
     eng = open_engine(args)
     wmap = wrench_feasible_workspace(robot, poses, payload=args.payload, engine=eng)

@@ -51,7 +51,14 @@ def build_parser(commands):
         "with that scenario's controller (dlcc_map.csv, dlcc_map.png).",
     )
     s.add_argument("robot", help="bundled robot name, robot TOML, or CASPR model")
-    s.add_argument("--grid", type=int, nargs=3, default=[9, 9, 4], metavar=("NX", "NY", "NZ"))
+    s.add_argument(
+        "--grid",
+        type=int,
+        nargs=3,
+        default=[9, 9, 4],
+        metavar=("NX", "NY", "NZ"),
+        help="grid points per axis, spanning the box (one point: the box's middle on that axis)",
+    )
     s.add_argument(
         "--box",
         type=float,

@@ -22,6 +22,8 @@ from .validation import as_array, as_float, replaced
 
 #: reciprocal condition number below which a Jacobian counts as singular
 SINGULAR_RCOND = 1e-9
+#: how far, as a share of the trace, the principal moments may break I_a + I_b >= I_c
+TRIANGLE_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,7 +39,9 @@ class Robot:
     mass : float
         End-effector mass [kg] (payloads are passed separately, as point masses at the centre).
     inertia : ndarray, shape (3, 3)
-        Body-frame inertia about the centre [kg·m²], symmetric positive definite.
+        Body-frame inertia about the centre [kg·m²], symmetric positive definite, its
+        principal moments obeying the triangle inequality ``I_a + I_b ≥ I_c`` of every rigid
+        body (equality: a flat plate).
     gravity : ndarray, shape (3,)
         Gravity acceleration, world frame [m/s²] (ICaSbot: ``[0, 0, 9.81]``, z down).
     drum_radius, drum_inertia, viscous_friction : ndarray, shape (n,)
@@ -119,6 +123,13 @@ class Robot:
         eig = np.linalg.eigvalsh(inertia)
         if eig.min() <= 0:
             raise ConfigError(f"inertia: must be positive definite, eigenvalues {eig.tolist()}")
+        # a rigid body's principal moments obey I_a + I_b >= I_c (a flat plate: equality);
+        # round-off in eigvalsh is far below this tolerance
+        if eig[0] + eig[1] < eig[2] - TRIANGLE_TOLERANCE * eig.sum():
+            raise ConfigError(
+                f"inertia: principal moments {eig.tolist()} break the triangle inequality "
+                f"({eig[0]:g} + {eig[1]:g} < {eig[2]:g}): no rigid body has this inertia"
+            )
         values = {
             "anchors": anchors,
             "attachments": attachments,
