@@ -290,6 +290,23 @@ def test_a_switch_of_simulate_that_is_not_a_bool_is_refused(kwargs, name):
         cr.simulate(sc, **kwargs)
 
 
+@pytest.mark.parametrize("call", [cr.simulate, cr.dlcc, cr.optimize_gains])
+def test_a_scenario_name_where_a_scenario_is_wanted_is_refused(call):
+    # it raised AttributeError from deep inside ('str' object has no attribute ...)
+    with pytest.raises(cr.ConfigError, match=r"^scenario: expected a Scenario .*'sec31-qz5'"):
+        call("sec31-qz5")
+
+
+@pytest.mark.parametrize(("changes", "match"), [
+    ({"robot": "icasbot"}, r"^robot: expected a Robot .*'icasbot'"),
+    ({"obstacles": 5}, r"^obstacles: expected a tuple or list of Obstacle, got 5"),
+])  # fmt: skip
+def test_a_scenario_field_of_the_wrong_kind_is_named(changes, match):
+    sc = cr.load_scenario("sec31-qz5")
+    with pytest.raises(cr.ConfigError, match=match):
+        sc.with_changes(**changes)
+
+
 def test_a_grid_orientation_at_the_pitch_singularity_names_the_orientation():
     from cablerobot.workspace import grid_poses
 

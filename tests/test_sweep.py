@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from importlib.resources import files
 from pathlib import Path
 
 import pytest
@@ -56,6 +57,8 @@ def _spec(tmp_path, duration=0.3, n=2, name="s.toml"):
         ('base = "sec31-qz5O"\n[grid]\npayload = [1.0]\n', "base: 'sec31-qz5O' is neither"),
         ('base = "no/such.toml"\n[grid]\npayload = [1.0]\n', "such.toml not found"),
         ('base = "sec31-qz50"\nextra = 1\n[grid]\npayload = [1.0]\n', "unknown field(s) 'extra'"),
+        # the base cannot take the field whatever its value: refused at load, not run
+        ('base = "sec31-qz50"\n[grid]\nobstacle_radius = [0.05]\n', "has no obstacle"),
     ],
 )  # fmt: skip
 def test_a_malformed_spec_names_the_file_and_the_field(tmp_path, text, field):
@@ -142,6 +145,18 @@ def test_every_bulk_study_takes_an_engine():
     for fn in (run_campaign, dlcc, optimize_gains, dlcc_map, wrench_feasible_workspace,
                run_sweep):  # fmt: skip
         assert "engine" in inspect.signature(fn).parameters, fn.__name__
+
+
+def test_weights_on_a_base_without_lqr_are_refused_before_any_run(tmp_path):
+    base = tmp_path / "pd.toml"
+    text = (files("cablerobot") / "data/scenarios/sec31-qz50.toml").read_text()
+    text = text.replace('type = "lqr"', 'type = "pd"\nkp = 50.0\nkd = 10.0')
+    base.write_text("\n".join(line for line in text.splitlines()
+                              if not line.startswith(("q_pos", "q_vel", "r ="))))  # fmt: skip
+    p = tmp_path / "w.toml"
+    p.write_text('base = "pd.toml"\n[grid]\nq_vel = [1.0, 2.0]\n')
+    with pytest.raises(ConfigError, match=r"w\.toml: q_vel: the base scenario's controller is not"):
+        load_spec(p)
 
 
 def test_a_run_that_cannot_start_is_a_row_with_its_error(tmp_path):

@@ -21,6 +21,7 @@ import numpy as np
 
 from .errors import CableRobotError, ConfigError, WrenchInfeasibleError
 from .parallel import pmap
+from .scenario import check_scenario
 from .simulation import simulate
 from .validation import seeded_rng
 from .verdict import R_E, Violation, check_constraints
@@ -162,6 +163,7 @@ def dlcc(
     ConfigError
         Non-positive or non-finite resolution or step, or an empty payload range.
     """
+    check_scenario(scenario)
     for name, v in (("resolution", resolution), ("step", step), ("max_payload", max_payload),
                     ("accuracy", accuracy)):  # fmt: skip
         if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
@@ -362,6 +364,7 @@ def optimize_gains(
     """
     from .regulator import LQRSettings
 
+    check_scenario(scenario)
     say = progress or (lambda text: None)
     table = []
     best, best_d = None, -1.0

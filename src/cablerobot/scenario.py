@@ -123,6 +123,15 @@ class Scenario:
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        if not isinstance(self.robot, Robot):
+            raise ConfigError(
+                f"robot: expected a Robot (cablerobot.load_robot makes one from a name or a "
+                f"file), got {self.robot!r}"
+            )
+        if not isinstance(self.obstacles, tuple | list):
+            raise ConfigError(
+                f"obstacles: expected a tuple or list of Obstacle, got {self.obstacles!r}"
+            )
         set_("start", check_pose(self.start, "start"))
         set_("goal", check_pose(self.goal, "goal"))
         set_("duration", as_float(self.duration, "duration", positive=True))
@@ -141,7 +150,7 @@ class Scenario:
                 f"control_period: {self.control_period} s is longer than the run "
                 f"({self.duration} s)"
             )
-        n_obs = len(self.obstacles) if isinstance(self.obstacles, tuple | list) else 0
+        n_obs = len(self.obstacles)
         n = self.robot.n_cables
         steps = self.duration / self.dt  # a float: dt may be tiny enough to overflow an int
         log_bytes = 8.0 * (steps + 1) * (19 + 5 * n + n_obs * (5 + 2 * n))
@@ -372,6 +381,18 @@ class DigitalInputs(NamedTuple):
     digital: Digital  #: the two rates, the filters and the delays
     sensors: Sensors  #: the sensors' resolution, noise and delay
     hardware: Hardware  #: motors, cables and gears (free lengths from the static tensions)
+
+
+def check_scenario(value, name="scenario"):
+    """``value`` itself if it is a :class:`Scenario`; else a
+    :class:`~cablerobot.errors.ConfigError` naming ``name`` (a scenario's name or file is not
+    one: :func:`cablerobot.load_scenario` reads it)."""
+    if not isinstance(value, Scenario):
+        raise ConfigError(
+            f"{name}: expected a Scenario (cablerobot.load_scenario makes one from a name or "
+            f"a file), got {value!r}"
+        )
+    return value
 
 
 def check_static_pose(robot, X, payload, label):

@@ -19,6 +19,7 @@ from .core import integrator
 from .core.digital_loop import run_digital_loop
 from .core.logs import Logs
 from .errors import ConfigError, SimulationError, SlackCableWarning
+from .scenario import check_scenario
 from .verdict import run_verdict, torque_share
 
 if TYPE_CHECKING:
@@ -211,6 +212,7 @@ def simulate(
     -------
     Result
     """
+    check_scenario(scenario)
     for name, flag in (("avoidance", avoidance), ("warn", warn)):
         if not isinstance(flag, bool | np.bool_):
             # a string such as "off" is true: it would run the avoidance it meant to turn off

@@ -20,7 +20,7 @@ import numpy as np
 
 from .errors import CableRobotError, ConfigError
 from .output import csv_text, write_json, write_text
-from .sweep_spec import FIELDS, SweepSpec, apply, base_source
+from .sweep_spec import FIELDS, SweepSpec, apply, checked_base
 
 CHECKPOINT = "sweep.checkpoint.csv"
 SPEC_RECORD = "sweep.spec.json"
@@ -152,13 +152,6 @@ class _Progress:
             self.bar.close()
 
 
-def base_scenario(spec: SweepSpec):
-    """The spec's base scenario: a bundled name, or a file relative to the spec's folder."""
-    from .scenario_file import load_scenario
-
-    return load_scenario(base_source(spec.base, spec.path))
-
-
 def run_sweep(spec: SweepSpec, out, engine=None, resume=False, progress=True) -> list[dict]:
     """Run a sweep into the folder ``out``; returns its rows sorted by run.
 
@@ -182,6 +175,7 @@ def run_sweep(spec: SweepSpec, out, engine=None, resume=False, progress=True) ->
     """
     from .engine import LocalEngine
 
+    base = checked_base(spec)  # a spec built in Python, not by load_spec, is checked here
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cols = columns(spec)
@@ -200,7 +194,6 @@ def run_sweep(spec: SweepSpec, out, engine=None, resume=False, progress=True) ->
                               f"of {spec.path.name}); remove it to start over")  # fmt: skip
         rows = _read_checkpoint(ckpt, cols)
     write_json({"digest": spec.digest, "spec": str(spec.path), "runs": len(spec.runs)}, record)
-    base = base_scenario(spec)
     done = {r["run"] for r in rows}
     todo = [(base, i, run, spec.metrics) for i, run in enumerate(spec.runs) if i not in done]
     engine = engine or LocalEngine()

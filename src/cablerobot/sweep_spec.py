@@ -175,7 +175,8 @@ def load_spec(path) -> SweepSpec:
     ------
     ConfigError
         Unknown fields (with the nearest known one), an empty grid or no field to vary, values
-        of the wrong type or shape, a bad draw.
+        of the wrong type or shape, a bad draw, a base that does not exist or cannot take a
+        field (:func:`check_fields`).
     """
     path = Path(path)
     data = read_toml(path)
@@ -230,7 +231,36 @@ def load_spec(path) -> SweepSpec:
             for field in drawn:
                 run[field] = _draw(rng, field, rand[field], f"{f}: random.{field}")
             runs.append(run)
-    return SweepSpec(path, data["base"], tuple(metrics), tuple(names + drawn), tuple(runs))
+    spec = SweepSpec(path, data["base"], tuple(metrics), tuple(names + drawn), tuple(runs))
+    checked_base(spec)
+    return spec
+
+
+def checked_base(spec):
+    """The spec's base scenario, loaded, once :func:`check_fields` holds for its fields (a
+    ConfigError naming the spec otherwise)."""
+    from .scenario_file import load_scenario
+
+    base = load_scenario(base_source(spec.base, spec.path))
+    try:
+        check_fields(base, spec.fields)
+    except ConfigError as exc:
+        raise ConfigError(f"{spec.path}: {exc}") from exc
+    return base
+
+
+def check_fields(scenario, fields):
+    """Raise a ConfigError where the base ``scenario`` cannot take one of ``fields`` whatever its
+    value: a weight where its controller is not LQR, an obstacle field where it has no obstacle
+    (the rule of :func:`apply`, which :func:`cablerobot.sweep.run_sweep` checks once, before any
+    run, so that a spec of such runs is refused instead of giving a table of failed runs)."""
+    from .regulator import LQRSettings
+
+    weights = [k for k in ("q_pos", "q_vel", "r") if k in fields]
+    if weights and not isinstance(scenario.regulator, LQRSettings):
+        raise ConfigError(f"{', '.join(weights)}: the base scenario's controller is not LQR")
+    if ("obstacle_center" in fields or "obstacle_radius" in fields) and not scenario.obstacles:
+        raise ConfigError("obstacle_center/obstacle_radius: the base scenario has no obstacle")
 
 
 def apply(scenario, run: dict):
@@ -242,23 +272,17 @@ def apply(scenario, run: dict):
         A weight on a scenario without an LQR controller, an obstacle field on one without
         obstacles, or a value the scenario rejects.
     """
-    from .regulator import LQRSettings
-
+    check_fields(scenario, run)
     changes = {}
-    reg = scenario.regulator
     weights = {k: run[k] for k in ("q_pos", "q_vel", "r") if k in run}
     if weights:
-        if not isinstance(reg, LQRSettings):
-            raise ConfigError(f"{', '.join(weights)}: the base scenario's controller is not LQR")
-        changes["regulator"] = dataclasses.replace(reg, **weights)
+        changes["regulator"] = dataclasses.replace(scenario.regulator, **weights)
     for k in ("payload", "model_payload", "start", "goal", "duration"):
         if k in run:
             changes[k] = run[k]
     if "seed" in run:
         changes["sensors"] = dataclasses.replace(scenario.sensors, seed=run["seed"])
     if "obstacle_center" in run or "obstacle_radius" in run:
-        if not scenario.obstacles:
-            raise ConfigError("obstacle_center/obstacle_radius: the base scenario has no obstacle")
         ob = scenario.obstacles[0]
         kw = {}
         if "obstacle_center" in run:
