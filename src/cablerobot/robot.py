@@ -2,7 +2,7 @@
 
 A thin typed layer over :mod:`cablerobot.core`: it checks its fields once, then hands plain
 arrays to the compiled functions. Any number of cables ``n`` is accepted by the model; a
-6-DOF regulator needs ``n ≥ 6`` and S_J of rank 6 (:func:`controllability`).
+6-DOF regulator needs ``n ≥ 6`` and S_J of rank 6 (:func:`cablerobot.robot_checks.controllability`).
 """
 
 from __future__ import annotations
@@ -18,12 +18,8 @@ from .core.model import Model
 from .errors import ConfigError, PoseError, WrenchInfeasibleError
 from .forward_kinematics import forward_kinematics
 from .pose import check_pose
+from .robot_checks import SINGULAR_RCOND, checked_inertia, rcond, reference_tensions, tension_limits
 from .validation import as_array, as_float, replaced
-
-#: reciprocal condition number below which a Jacobian counts as singular
-SINGULAR_RCOND = 1e-9
-#: how far, as a share of the trace, the principal moments may break I_a + I_b >= I_c
-TRIANGLE_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,19 +113,7 @@ class Robot:
                 f"attachments: {attachments.shape[0]} attachments for {n} anchors; "
                 "each cable needs one anchor and one attachment"
             )
-        inertia = as_array(self.inertia, "inertia", (3, 3))
-        if not np.allclose(inertia, inertia.T, rtol=1e-9, atol=1e-12):
-            raise ConfigError(f"inertia: must be symmetric, got {inertia.tolist()}")
-        eig = np.linalg.eigvalsh(inertia)
-        if eig.min() <= 0:
-            raise ConfigError(f"inertia: must be positive definite, eigenvalues {eig.tolist()}")
-        # a rigid body's principal moments obey I_a + I_b >= I_c (a flat plate: equality);
-        # round-off in eigvalsh is far below this tolerance
-        if eig[0] + eig[1] < eig[2] - TRIANGLE_TOLERANCE * eig.sum():
-            raise ConfigError(
-                f"inertia: principal moments {eig.tolist()} break the triangle inequality "
-                f"({eig[0]:g} + {eig[1]:g} < {eig[2]:g}): no rigid body has this inertia"
-            )
+        inertia = checked_inertia(self.inertia)
         values = {
             "anchors": anchors,
             "attachments": attachments,
@@ -147,8 +131,8 @@ class Robot:
             "home_pose": check_pose(self.home_pose, "home_pose"),
             "com_offset": as_array(self.com_offset, "com_offset", (3,)),
         }
-        values.update(_tension_limits(self.t_min, self.t_max, n))
-        values["t_ref"] = _reference(self.t_ref, values["t_min"], values["t_max"], n)
+        values.update(tension_limits(self.t_min, self.t_max, n))
+        values["t_ref"] = reference_tensions(self.t_ref, values["t_min"], values["t_max"], n)
         self._set_frozen(values)
         for i in range(n):
             for j in range(i + 1, n):
@@ -160,10 +144,10 @@ class Robot:
                         "attachment, so the Jacobian is singular"
                     )
         S = self.jacobian(self.home_pose)
-        if n >= 6 and _rcond(S) < SINGULAR_RCOND:
+        if n >= 6 and rcond(S) < SINGULAR_RCOND:
             raise ConfigError(
                 "anchors: the Jacobian is singular at home_pose "
-                f"(reciprocal condition number {_rcond(S):.1e}); coincident anchors or "
+                f"(reciprocal condition number {rcond(S):.1e}); coincident anchors or "
                 "attachments leave some motion unconstrained"
             )
 
@@ -349,8 +333,8 @@ class Robot:
             raise PoseError(
                 f"inverse_dynamics: {n} cables cannot produce an arbitrary 6-DOF acceleration"
             )
-        if _rcond(S) < SINGULAR_RCOND:
-            raise PoseError(f"X: the Jacobian is singular (reciprocal condition {_rcond(S):.1e})")
+        if rcond(S) < SINGULAR_RCOND:
+            raise PoseError(f"X: the Jacobian is singular (reciprocal condition {rcond(S):.1e})")
         w = dynamics.generalized_force(X, Xd, Xdd, model)
         if n == 6:
             return np.linalg.solve(S.T, -w)
@@ -419,71 +403,3 @@ class Robot:
         if not np.all(np.isfinite(omega)):
             raise ConfigError("omega: contains a non-finite value (NaN or inf)")
         return motors.torque_envelope(omega, self.stall_torque, self.no_load_speed)
-
-
-def _tension_limits(t_min, t_max, n):
-    """Checked ``t_min``, ``t_max`` as (n,) arrays (one value for all cables, or one each)."""
-    lo = np.broadcast_to(np.asarray(t_min, float), (n,)) if np.ndim(t_min) == 0 else t_min
-    hi = np.broadcast_to(np.asarray(t_max, float), (n,)) if np.ndim(t_max) == 0 else t_max
-    lo = as_array(lo, "t_min", (n,), nonnegative=True)
-    hi = np.array(hi, dtype=float)
-    if hi.shape != (n,):
-        raise ConfigError(f"t_max: expected shape ({n},), got {hi.shape}")
-    if np.any(np.isnan(hi)) or np.any(hi <= 0):
-        raise ConfigError(f"t_max: must be positive (inf for no limit), got {hi.tolist()}")
-    bad = np.flatnonzero(lo > hi)
-    if bad.size:
-        i = int(bad[0])
-        raise ConfigError(f"t_min: {lo[i]:g} N is above t_max {hi[i]:g} N for cable {i + 1}")
-    lo, hi = lo.copy(), hi.copy()
-    lo.setflags(write=False)
-    hi.setflags(write=False)
-    return {"t_min": lo, "t_max": hi}
-
-
-def _reference(t_ref, lo, hi, n):
-    """Checked ``t_ref`` as an (n,) read-only array within ``[lo, hi]``, or None."""
-    if t_ref is None:
-        return None
-    ref = np.broadcast_to(np.asarray(t_ref, float), (n,)) if np.ndim(t_ref) == 0 else t_ref
-    ref = as_array(ref, "t_ref", (n,), nonnegative=True).copy()
-    bad = np.flatnonzero((ref < lo) | (ref > hi))
-    if bad.size:
-        i = int(bad[0])
-        raise ConfigError(f"t_ref: {ref[i]:g} N lies outside cable {i + 1}'s limits "
-                          f"[{lo[i]:g}, {hi[i]:g}] N")  # fmt: skip
-    ref.setflags(write=False)
-    return ref
-
-
-def controllability(robot: Robot, X: ArrayLike) -> dict:
-    """Why a 6-DOF regulator cannot control ``robot`` at ``X``, or None if it can.
-
-    A cable robot controls every DOF of its end-effector where ``S_J`` has rank 6; with fewer
-    than six cables, or a rank-deficient Jacobian, some directions of motion get no cable force.
-
-    Returns
-    -------
-    str or None
-        The reason, naming the rank and the uncontrolled directions (unit vectors of pose
-        rates), or None.
-    """
-    S = robot.jacobian(X)
-    _, sv, Vt = np.linalg.svd(S, full_matrices=True)
-    rank = int(np.sum(sv > SINGULAR_RCOND * max(sv[0], 1e-300)))
-    if rank >= 6:
-        return None
-    names = ["x", "y", "z", "ψ", "θ", "φ"]
-    desc = []
-    for v in Vt[rank:]:  # the null space of S_J: pose rates no cable length responds to
-        k = int(np.argmax(np.abs(v)))
-        desc.append(f"{names[k]} ({', '.join(f'{x:+.2f}' for x in v)})")
-    return (
-        f"{robot.n_cables} cables give S_J rank {rank} < 6 at {np.round(X, 4).tolist()}: "
-        f"the regulator cannot control {6 - rank} DOF, mainly " + "; ".join(desc)
-    )
-
-
-def _rcond(S):
-    s = np.linalg.svd(S, compute_uv=False)
-    return 0.0 if s[0] == 0 else s[-1] / s[0]

@@ -21,7 +21,8 @@ from .errors import ConfigError, ControllerError, PoseError, WrenchInfeasibleErr
 from .obstacles import AvoidanceSettings, Obstacle, no_avoidance, pack_obstacles
 from .pose import check_pose
 from .regulator import LQRSettings, PDSettings
-from .robot import SINGULAR_RCOND, Robot, _rcond, controllability
+from .robot import Robot
+from .robot_checks import SINGULAR_RCOND, controllability, rcond
 from .validation import as_float, replaced
 
 #: largest memory the logs of one run may take [bytes]
@@ -414,7 +415,7 @@ def check_static_pose(robot, X, payload, label):
         Name used in the message (``"goal"``).
     """
     S = robot.jacobian(X)
-    if _rcond(S) < SINGULAR_RCOND:
+    if rcond(S) < SINGULAR_RCOND:
         raise PoseError(f"{label}: the Jacobian is singular at {X.tolist()}")
     try:
         T = robot.static_tensions(X, payload)

@@ -19,7 +19,7 @@ from scipy.optimize import linprog
 from .errors import CableRobotError, ConfigError
 from .parallel import pmap
 from .pose import check_pose
-from .robot import SINGULAR_RCOND, _rcond
+from .robot_checks import SINGULAR_RCOND, rcond
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ def tension_margin(robot, X, payload=0.0):
     """
     X = check_pose(X, "X")
     S = robot.jacobian(X)
-    if robot.n_cables < 6 or _rcond(S) < SINGULAR_RCOND:
+    if robot.n_cables < 6 or rcond(S) < SINGULAR_RCOND:
         return -np.inf
     n = robot.n_cables
     b = -robot.gravity_force(payload)
