@@ -177,6 +177,24 @@ def test_caspr_cables_other_than_two_point_ideal_ones_are_refused(tmp_path, old,
         cr.load_robot(tmp_path)
 
 
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("<mass>150</mass>", "<mass>-150</mass>", r"mass: must be positive, got -150"),
+        ("<Izz>22.5</Izz>", "<Izz>40</Izz>", r"inertia: principal moments .* triangle"),
+        ("<mass>150</mass>", "<mass>heavy</mass>", r"physical/mass: expected 1 number, got"),
+    ],
+)
+def test_a_bad_platform_in_a_caspr_model_names_the_bodies_file(tmp_path, old, new, message):
+    # the platform's errors named the cables file, where the Robot was made
+    text = (DATA / "CAROCA" / "CAROCA_bodies.xml").read_text()
+    assert old in text
+    (tmp_path / "Bad_bodies.xml").write_text(text.replace(old, new, 1))
+    (tmp_path / "Bad_cables.xml").write_text((DATA / "CAROCA" / "CAROCA_cables.xml").read_text())
+    with pytest.raises(cr.ConfigError, match=r"Bad_bodies\.xml: " + message):
+        cr.load_robot(tmp_path)
+
+
 def test_a_caspr_robot_no_preset_is_built_from_reads_and_holds_its_platform():
     caroca = cr.load_robot(DATA / "CAROCA")  # its default cable set, "original"
     assert caroca.n_cables == 8 and caroca.mass == 150.0

@@ -32,6 +32,8 @@ import numpy as np
 from .core.rotation import euler_from_matrix
 from .errors import ConfigError
 from .robot import Robot
+from .robot_checks import checked_inertia
+from .validation import as_float
 
 #: drum and motor values used where a CASPR file has none (SI units); the stall torque
 #: defaults to twice the largest tension times the drum radius
@@ -74,12 +76,14 @@ def _parse(path):
 def _numbers(elem, where, count):
     if elem is None or elem.text is None:
         raise ConfigError(f"{where}: missing")
+    what = "1 number" if count == 1 else f"{count} numbers"
     try:
         vals = [float(x) for x in elem.text.split()]
     except ValueError as exc:
-        raise ConfigError(f"{where}: expected {count} numbers, got {elem.text!r}") from exc
+        raise ConfigError(f"{where}: expected {what}, got {elem.text!r}") from exc
     if len(vals) != count or not np.all(np.isfinite(vals)):
-        raise ConfigError(f"{where}: expected {count} finite numbers, got {elem.text!r}")
+        raise ConfigError(f"{where}: expected {what.replace('number', 'finite number')}, "
+                          f"got {elem.text!r}")  # fmt: skip
     return np.array(vals)
 
 
@@ -221,6 +225,12 @@ def load_caspr(path, cable_set=None, drums=None, name=None):
         raise ConfigError(f"drums: unknown key(s) {sorted(unknown)}")
     r = np.broadcast_to(np.asarray(d["radius"], float), (len(anchors),))
     stall = d.get("stall_torque", 2.0 * np.where(np.isfinite(hi), hi, 1e4) * r)
+    try:
+        # the platform's own fields, checked here so that their errors name the bodies file
+        as_float(mass, "mass", positive=True)
+        checked_inertia(inertia)
+    except ConfigError as exc:
+        raise ConfigError(f"{bodies_path}: {exc}") from exc
     try:
         return Robot(
             anchors=anchors,
