@@ -290,6 +290,16 @@ def test_a_switch_of_simulate_that_is_not_a_bool_is_refused(kwargs, name):
         cr.simulate(sc, **kwargs)
 
 
+@pytest.mark.parametrize("key", ["end_effector", "cables", "escape", "slide_hand"])
+def test_an_avoidance_switch_that_is_not_a_bool_is_refused(key):
+    # end_effector="no" is a true string: it left the end-effector's terms on
+    from cablerobot.obstacles import AvoidanceSettings
+
+    weights = cr.LQRSettings(q_pos=1.0, q_vel=1.0, r=1.0)
+    with pytest.raises(cr.ConfigError, match=rf"^{key}: must be true or false, got 'no'"):
+        AvoidanceSettings(safety_radius=0.2, alpha=1.0, weights=weights, law="cbf", **{key: "no"})
+
+
 @pytest.mark.parametrize("call", [cr.simulate, cr.dlcc, cr.optimize_gains])
 def test_a_scenario_name_where_a_scenario_is_wanted_is_refused(call):
     # it raised AttributeError from deep inside ('str' object has no attribute ...)

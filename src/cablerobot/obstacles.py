@@ -289,12 +289,12 @@ class AvoidanceSettings:
         set_("refuge_horizon", as_float(self.refuge_horizon, "refuge_horizon", nonnegative=True))
         set_("refuge_margin", as_float(self.refuge_margin, "refuge_margin", nonnegative=True))
         set_("refuge_step", as_float(self.refuge_step, "refuge_step", positive=True))
-        if not isinstance(self.escape, bool | np.bool_):
-            raise ConfigError(f"escape: must be true or false, got {self.escape!r}")
-        set_("escape", bool(self.escape))
-        if not isinstance(self.slide_hand, bool | np.bool_):
-            raise ConfigError(f"slide_hand: must be true or false, got {self.slide_hand!r}")
-        set_("slide_hand", bool(self.slide_hand))
+        for key in ("end_effector", "cables", "escape", "slide_hand"):
+            flag = getattr(self, key)
+            if not isinstance(flag, bool | np.bool_):
+                # a string such as "no" is true: it would switch on what it meant to switch off
+                raise ConfigError(f"{key}: must be true or false, got {flag!r}")
+            set_(key, bool(flag))
         if self.law not in LAWS:
             raise ConfigError(f"law: must be one of {sorted(LAWS)}, got {self.law!r}")
         if self.slide_hand and self.law != "cbf":
