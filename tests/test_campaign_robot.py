@@ -174,7 +174,7 @@ def test_the_cli_options_of_the_robot_campaign(tmp_path, capsys):
     (["--alpha", "0.3"], "--alpha: only the robot campaign"),
     (["--kind", "standard", "--robot", "cogiro"], "--robot: only the robot campaign"),
     (["--kind", "robot"], "--robot: the robot campaign needs a robot"),
-    (["--kind", "robot", "--robot", "nosuchrobot"], "nosuchrobot"),
+    (["--kind", "robot", "--robot", "nosuchrobot"], "--robot: 'nosuchrobot': neither a bundled"),
     (["--kind", "hard", "--slide-hand"], "--slide-hand: only the robot campaign"),
     (["--payload", "0.2"], "--payload: only the robot campaign"),
     (["--kind", "hard", "--load-error", "0"], "--load-error: only the robot campaign"),

@@ -60,7 +60,10 @@ def _campaign_study(args, law):
     if args.robot is None:
         raise ConfigError("--robot: the robot campaign needs a robot (a bundled name or a "
                           "robot file)")  # fmt: skip
-    robot = load_robot(args.robot)  # a bundled name, a robot file or a CASPR model
+    try:
+        robot = load_robot(args.robot)  # a bundled name, a robot file or a CASPR model
+    except ConfigError as exc:
+        raise ConfigError(f"--robot: {exc}") from exc
     ref = args.robot if args.robot in names("robots") else str(Path(args.robot).resolve())
     # the options given, each the RobotCampaign field of its name; the rest keep its defaults
     options = {o: getattr(args, o) for o in given if o != "robot"}
