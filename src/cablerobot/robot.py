@@ -1,8 +1,9 @@
 """The :class:`Robot`: geometry, end-effector, drums and motors of a cable robot.
 
-A thin typed layer over :mod:`cablerobot.core`: it checks its fields once, then hands plain
-arrays to the compiled functions. Any number of cables ``n`` is accepted by the model; a
-6-DOF regulator needs ``n ≥ 6`` and S_J of rank 6 (:func:`cablerobot.robot_checks.controllability`).
+A thin typed layer over :mod:`cablerobot.core`: it checks its fields once
+(:mod:`cablerobot.robot_checks`), then hands plain arrays to the compiled functions. Any number
+of cables ``n`` is accepted by the model; a 6-DOF regulator needs ``n ≥ 6`` and S_J of rank 6
+(:func:`cablerobot.robot_checks.controllability`).
 """
 
 from __future__ import annotations
