@@ -70,6 +70,20 @@ def test_bad_robot_fields_are_named(edit, match):
         robot_with(edit)
 
 
+def test_one_number_serves_every_cable_for_the_drums_and_motors():
+    robot = cr.load_robot("icasbot")
+    fields = ("drum_radius", "drum_inertia", "viscous_friction", "stall_torque", "no_load_speed")
+    one = robot.with_changes(**{f: 0.5 for f in fields})
+    each = robot.with_changes(**{f: [0.5] * 6 for f in fields})
+    for f in fields:
+        np.testing.assert_array_equal(getattr(one, f), getattr(each, f))
+        assert getattr(one, f).shape == (6,)
+    with pytest.raises(cr.ConfigError, match=r"^drum_radius: must be positive, got -1.0"):
+        robot.with_changes(drum_radius=-1.0)
+    with pytest.raises(cr.ConfigError, match=r"^stall_torque: expected numbers"):
+        robot.with_changes(stall_torque=True)
+
+
 def test_a_flat_plate_inertia_is_on_the_triangle_bound_and_accepted():
     # I_zz = I_xx + I_yy exactly (ICaSbot's plate too), rotated so that eigvalsh rounds
     c, s = np.cos(0.3), np.sin(0.3)

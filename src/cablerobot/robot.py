@@ -19,7 +19,14 @@ from .core.model import Model
 from .errors import ConfigError, PoseError, WrenchInfeasibleError
 from .forward_kinematics import forward_kinematics
 from .pose import check_pose
-from .robot_checks import SINGULAR_RCOND, checked_inertia, rcond, reference_tensions, tension_limits
+from .robot_checks import (
+    SINGULAR_RCOND,
+    checked_inertia,
+    per_cable,
+    rcond,
+    reference_tensions,
+    tension_limits,
+)
 from .validation import as_array, as_float, replaced
 
 
@@ -41,11 +48,12 @@ class Robot:
         body (equality: a flat plate).
     gravity : ndarray, shape (3,)
         Gravity acceleration, world frame [m/s²] (ICaSbot: ``[0, 0, 9.81]``, z down).
-    drum_radius, drum_inertia, viscous_friction : ndarray, shape (n,)
+    drum_radius, drum_inertia, viscous_friction : float or ndarray, shape (n,)
         Per-cable drum radius ``r`` [m], rotary inertia ``J`` [kg·m²] and viscous friction
-        ``C_v`` [N·m·s/rad] (Eq. (2)).
-    stall_torque, no_load_speed : ndarray, shape (n,)
-        DC-motor line: stall torque ``τ_s`` [N·m] and no-load speed ``ω_n`` [rad/s].
+        ``C_v`` [N·m·s/rad] (Eq. (2)); one number serves every cable.
+    stall_torque, no_load_speed : float or ndarray, shape (n,)
+        DC-motor line: stall torque ``τ_s`` [N·m] and no-load speed ``ω_n`` [rad/s]; one
+        number serves every cable.
     ee_radius : float
         Radius of the sphere enclosing the end-effector [m] (used for clearances).
     home_pose : ndarray, shape (6,)
@@ -121,13 +129,13 @@ class Robot:
             "inertia": inertia,
             "mass": as_float(self.mass, "mass", positive=True),
             "gravity": as_array(self.gravity, "gravity", (3,)),
-            "drum_radius": as_array(self.drum_radius, "drum_radius", (n,), positive=True),
-            "drum_inertia": as_array(self.drum_inertia, "drum_inertia", (n,), nonnegative=True),
-            "viscous_friction": as_array(
-                self.viscous_friction, "viscous_friction", (n,), nonnegative=True
+            "drum_radius": per_cable(self.drum_radius, "drum_radius", n, positive=True),
+            "drum_inertia": per_cable(self.drum_inertia, "drum_inertia", n, nonnegative=True),
+            "viscous_friction": per_cable(
+                self.viscous_friction, "viscous_friction", n, nonnegative=True
             ),
-            "stall_torque": as_array(self.stall_torque, "stall_torque", (n,), positive=True),
-            "no_load_speed": as_array(self.no_load_speed, "no_load_speed", (n,), positive=True),
+            "stall_torque": per_cable(self.stall_torque, "stall_torque", n, positive=True),
+            "no_load_speed": per_cable(self.no_load_speed, "no_load_speed", n, positive=True),
             "ee_radius": as_float(self.ee_radius, "ee_radius", positive=True),
             "home_pose": check_pose(self.home_pose, "home_pose"),
             "com_offset": as_array(self.com_offset, "com_offset", (3,)),
