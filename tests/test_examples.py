@@ -19,6 +19,16 @@ WRITES = {
 }
 
 
+@pytest.fixture(scope="module", autouse=True)
+def compiled_core():
+    """The closed loop compiled (or loaded) in this process first, so that the scripts, which
+    run in processes of their own, load it from the cache instead of each compiling it anew
+    (minutes on a fresh machine, while the test workers compile it too)."""
+    import cablerobot as cr
+
+    cr.simulate(cr.load_scenario("sec33-moving").with_changes(duration=0.01), warn=False)
+
+
 def test_every_example_is_listed_here_and_in_its_readme():
     scripts = sorted(p.name for p in EXAMPLES.glob("*.py"))
     assert scripts == sorted(WRITES)
