@@ -24,7 +24,7 @@ SINGULAR_RCOND = 1e-9
 TRIANGLE_TOLERANCE = 1e-9
 
 
-def checked_inertia(value):
+def checked_inertia(value: ArrayLike) -> np.ndarray:
     """``value`` as a (3, 3) inertia [kg·m²] that a rigid body can have: symmetric, positive
     definite, its principal moments obeying ``I_a + I_b ≥ I_c`` (a flat plate: equality); a
     ConfigError naming ``inertia`` otherwise."""
@@ -43,7 +43,7 @@ def checked_inertia(value):
     return inertia
 
 
-def per_cable(value, name, n, **checks):
+def per_cable(value: ArrayLike, name: str, n: int, **checks) -> np.ndarray:
     """``value`` as a checked (n,) array: one number for every cable, or one each
     (:func:`cablerobot.validation.as_array`'s ``checks``, e.g. ``positive=True``)."""
     if isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool):
@@ -51,7 +51,7 @@ def per_cable(value, name, n, **checks):
     return as_array(value, name, (n,), **checks)
 
 
-def tension_limits(t_min, t_max, n):
+def tension_limits(t_min: ArrayLike, t_max: ArrayLike, n: int) -> dict:
     """Checked ``t_min``, ``t_max`` as (n,) arrays (one value for all cables, or one each)."""
     lo = np.broadcast_to(np.asarray(t_min, float), (n,)) if np.ndim(t_min) == 0 else t_min
     hi = np.broadcast_to(np.asarray(t_max, float), (n,)) if np.ndim(t_max) == 0 else t_max
@@ -71,7 +71,9 @@ def tension_limits(t_min, t_max, n):
     return {"t_min": lo, "t_max": hi}
 
 
-def reference_tensions(t_ref, lo, hi, n):
+def reference_tensions(
+    t_ref: ArrayLike | None, lo: np.ndarray, hi: np.ndarray, n: int
+) -> np.ndarray | None:
     """Checked ``t_ref`` as an (n,) read-only array within ``[lo, hi]``, or None."""
     if t_ref is None:
         return None
@@ -120,7 +122,7 @@ def controllability(robot: Robot, X: ArrayLike) -> str | None:
     )
 
 
-def rcond(S):
+def rcond(S: ArrayLike) -> float:
     """Reciprocal condition number of ``S`` (its smallest over its largest singular value; 0
     where it is zero)."""
     s = np.linalg.svd(S, compute_uv=False)
