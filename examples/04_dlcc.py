@@ -27,6 +27,7 @@ held = cr.simulate(scenario.with_changes(payload=capacity.dlcc), warn=False)
 broken = cr.simulate(scenario.with_changes(payload=capacity.dlcc + 0.1), warn=False)
 print(f"at {capacity.dlcc:.2f} kg: {held.verdict['text']}")
 print(f"at {capacity.dlcc + 0.1:.2f} kg: {broken.verdict['text']}")
+assert held.verdict["ok"] and not broken.verdict["ok"]
 (out / "dlcc.json").write_text(
     json.dumps({"dlcc": capacity.dlcc, "binding": capacity.binding.describe()}, indent=1)
 )
