@@ -80,7 +80,7 @@ def test_one_number_serves_every_cable_for_the_drums_and_motors():
         assert getattr(one, f).shape == (6,)
     with pytest.raises(cr.ConfigError, match=r"^drum_radius: must be positive, got -1.0"):
         robot.with_changes(drum_radius=-1.0)
-    with pytest.raises(cr.ConfigError, match=r"^stall_torque: expected numbers"):
+    with pytest.raises(cr.ConfigError, match=r"^stall_torque: expected a number"):
         robot.with_changes(stall_torque=True)
 
 

@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import cablerobot as cr
-from cablerobot.robot_checks import checked_inertia, per_cable, rcond
+from cablerobot.robot_checks import checked_inertia, rcond
+from cablerobot.validation import per_item
 
 finite = st.floats(-1.0, 1.0, allow_nan=False)
 
@@ -55,10 +56,10 @@ def test_rcond_is_the_ratio_of_the_extreme_singular_values():
     assert rcond(np.zeros((6, 6))) == 0.0
 
 
-def test_per_cable_broadcasts_one_number_and_checks_the_rest():
-    np.testing.assert_array_equal(per_cable(2, "x", 3, positive=True), [2.0, 2.0, 2.0])
-    np.testing.assert_array_equal(per_cable([1, 2, 3], "x", 3), [1.0, 2.0, 3.0])
+def test_per_item_broadcasts_one_number_and_checks_the_rest():
+    np.testing.assert_array_equal(per_item(2, "x", 3, positive=True), [2.0, 2.0, 2.0])
+    np.testing.assert_array_equal(per_item([1, 2, 3], "x", 3), [1.0, 2.0, 3.0])
     with pytest.raises(cr.ConfigError, match=r"^x: expected shape \(3,\)"):
-        per_cable([1, 2], "x", 3)
+        per_item([1, 2], "x", 3)
     with pytest.raises(cr.ConfigError, match=r"^x: must be non-negative"):
-        per_cable(-1.0, "x", 3, nonnegative=True)
+        per_item(-1.0, "x", 3, nonnegative=True)

@@ -22,12 +22,11 @@ from .pose import check_pose
 from .robot_checks import (
     SINGULAR_RCOND,
     checked_inertia,
-    per_cable,
     rcond,
     reference_tensions,
     tension_limits,
 )
-from .validation import as_array, as_float, replaced
+from .validation import as_array, as_float, per_item, replaced
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,13 +128,13 @@ class Robot:
             "inertia": inertia,
             "mass": as_float(self.mass, "mass", positive=True),
             "gravity": as_array(self.gravity, "gravity", (3,)),
-            "drum_radius": per_cable(self.drum_radius, "drum_radius", n, positive=True),
-            "drum_inertia": per_cable(self.drum_inertia, "drum_inertia", n, nonnegative=True),
-            "viscous_friction": per_cable(
+            "drum_radius": per_item(self.drum_radius, "drum_radius", n, positive=True),
+            "drum_inertia": per_item(self.drum_inertia, "drum_inertia", n, nonnegative=True),
+            "viscous_friction": per_item(
                 self.viscous_friction, "viscous_friction", n, nonnegative=True
             ),
-            "stall_torque": per_cable(self.stall_torque, "stall_torque", n, positive=True),
-            "no_load_speed": per_cable(self.no_load_speed, "no_load_speed", n, positive=True),
+            "stall_torque": per_item(self.stall_torque, "stall_torque", n, positive=True),
+            "no_load_speed": per_item(self.no_load_speed, "no_load_speed", n, positive=True),
             "ee_radius": as_float(self.ee_radius, "ee_radius", positive=True),
             "home_pose": check_pose(self.home_pose, "home_pose"),
             "com_offset": as_array(self.com_offset, "com_offset", (3,)),

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import ConfigError
-from .validation import as_array, as_float
+from .validation import as_array
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -41,14 +41,6 @@ def checked_inertia(value: ArrayLike) -> np.ndarray:
             f"({eig[0]:g} + {eig[1]:g} < {eig[2]:g}): no rigid body has this inertia"
         )
     return inertia
-
-
-def per_cable(value: ArrayLike, name: str, n: int, **checks) -> np.ndarray:
-    """``value`` as a checked (n,) array: one number for every cable, or one each
-    (:func:`cablerobot.validation.as_array`'s ``checks``, e.g. ``positive=True``)."""
-    if isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool):
-        return np.full(n, as_float(value, name, **checks))
-    return as_array(value, name, (n,), **checks)
 
 
 def tension_limits(t_min: ArrayLike, t_max: ArrayLike, n: int) -> dict:
